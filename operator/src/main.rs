@@ -1,0 +1,1 @@
+fn main() { println!("stoch-operator: not yet implemented (see issue 5)"); }

@@ -1,0 +1,177 @@
+//! Gaits, modes and the setpoints an operator commands.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::ops::RangeInclusive;
+use std::str::FromStr;
+
+/// The gaits of DESIGN.md section 4.5, in table order (the operator's keys `1`-`8`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Gait {
+    Trot,
+    Bound,
+    Walk,
+    Gallop,
+    ModifiedTrot1,
+    ModifiedTrot2,
+    Pace,
+    Pronk,
+}
+
+impl Gait {
+    /// Every gait, in table order; `Gait::ALL[g.index()] == g`.
+    pub const ALL: [Gait; 8] = [
+        Gait::Trot,
+        Gait::Bound,
+        Gait::Walk,
+        Gait::Gallop,
+        Gait::ModifiedTrot1,
+        Gait::ModifiedTrot2,
+        Gait::Pace,
+        Gait::Pronk,
+    ];
+
+    /// The wire name, e.g. `"modified-trot-1"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Gait::Trot => "trot",
+            Gait::Bound => "bound",
+            Gait::Walk => "walk",
+            Gait::Gallop => "gallop",
+            Gait::ModifiedTrot1 => "modified-trot-1",
+            Gait::ModifiedTrot2 => "modified-trot-2",
+            Gait::Pace => "pace",
+            Gait::Pronk => "pronk",
+        }
+    }
+
+    /// Position in the table, 0 to 7.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The list of names, for error messages.
+    pub fn names() -> String {
+        Gait::ALL.map(Gait::name).join(", ")
+    }
+}
+
+/// A name that is not one of the allowed ones.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} \"{given}\"; allowed: {allowed}")]
+pub struct UnknownName {
+    pub what: &'static str,
+    pub given: String,
+    pub allowed: String,
+}
+
+impl FromStr for Gait {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Gait::ALL
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| UnknownName {
+                what: "gait",
+                given: s.to_string(),
+                allowed: Gait::names(),
+            })
+    }
+}
+
+impl fmt::Display for Gait {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Robot modes (DESIGN.md section 5). `Reset` is a command only: it clears a latched e-stop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    Relax,
+    Stand,
+    Walk,
+    Sit,
+    Estop,
+    Reset,
+}
+
+impl Mode {
+    pub const ALL: [Mode; 6] = [
+        Mode::Relax,
+        Mode::Stand,
+        Mode::Walk,
+        Mode::Sit,
+        Mode::Estop,
+        Mode::Reset,
+    ];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mode::Relax => "relax",
+            Mode::Stand => "stand",
+            Mode::Walk => "walk",
+            Mode::Sit => "sit",
+            Mode::Estop => "estop",
+            Mode::Reset => "reset",
+        }
+    }
+}
+
+impl FromStr for Mode {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Mode::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownName {
+                what: "mode",
+                given: s.to_string(),
+                allowed: Mode::ALL.map(Mode::name).join(", "),
+            })
+    }
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Allowed command ranges (DESIGN.md section 3), inclusive.
+pub mod range {
+    use super::RangeInclusive;
+    pub const FREQUENCY_HZ: RangeInclusive<f64> = 0.0..=3.0;
+    pub const AMPLITUDE: RangeInclusive<f64> = -1.0..=1.0;
+    pub const TURN: RangeInclusive<f64> = -1.0..=1.0;
+    pub const HEIGHT_M: RangeInclusive<f64> = 0.16..=0.22;
+}
+
+/// The walking setpoints in force: what the control core follows each tick.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Setpoints {
+    pub gait: Gait,
+    /// Stride frequency, Hz, 0.0 to 3.0.
+    pub frequency_hz: f64,
+    /// Stride scale, -1.0 to 1.0; negative walks backwards.
+    pub amplitude: f64,
+    /// -1.0 full right to 1.0 full left.
+    pub turn: f64,
+    /// Standing hip height, m, 0.16 to 0.22.
+    pub height_m: f64,
+}
+
+impl Default for Setpoints {
+    /// Trot at 2 Hz, full stride, straight, at the nominal 0.20 m height.
+    fn default() -> Self {
+        Setpoints {
+            gait: Gait::Trot,
+            frequency_hz: 2.0,
+            amplitude: 1.0,
+            turn: 0.0,
+            height_m: 0.20,
+        }
+    }
+}
