@@ -6,9 +6,14 @@ use std::ops::RangeInclusive;
 use std::str::FromStr;
 
 /// The gaits of DESIGN.md section 4.5, in table order (the operator's keys `1`-`8`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+///
+/// On the wire: postcard encodes the table index as a varint, JSON the kebab-case name.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Gait {
+    #[default]
     Trot,
     Bound,
     Walk,
@@ -99,6 +104,7 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode, in declaration order (the postcard variant index).
     pub const ALL: [Mode; 6] = [
         Mode::Relax,
         Mode::Stand,
@@ -108,6 +114,7 @@ impl Mode {
         Mode::Reset,
     ];
 
+    /// The wire name, e.g. `"estop"`.
     pub const fn name(self) -> &'static str {
         match self {
             Mode::Relax => "relax",
@@ -120,6 +127,18 @@ impl Mode {
     }
 }
 
+impl Mode {
+    /// Position in [`Mode::ALL`], which is also the postcard variant index.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The list of names, for error messages.
+    pub fn names() -> String {
+        Mode::ALL.map(Mode::name).join(", ")
+    }
+}
+
 impl FromStr for Mode {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
@@ -129,7 +148,7 @@ impl FromStr for Mode {
             .ok_or_else(|| UnknownName {
                 what: "mode",
                 given: s.to_string(),
-                allowed: Mode::ALL.map(Mode::name).join(", "),
+                allowed: Mode::names(),
             })
     }
 }
@@ -173,5 +192,36 @@ impl Default for Setpoints {
             turn: 0.0,
             height_m: 0.20,
         }
+    }
+}
+
+impl Setpoints {
+    /// Checks every field against [`range`], exactly as the matching commands are checked.
+    pub fn validate(&self) -> Result<(), crate::CommandError> {
+        use crate::Command;
+        [
+            Command::Frequency(self.frequency_hz),
+            Command::Amplitude(self.amplitude),
+            Command::Turn(self.turn),
+            Command::Height(self.height_m),
+        ]
+        .iter()
+        .try_for_each(Command::validate)
+    }
+
+    /// Applies a setpoint command (gait, frequency, amplitude, turn, height) and returns `true`;
+    /// returns `false` and changes nothing for `mode` and `heartbeat`, which are not setpoints.
+    /// The caller validates first ([`crate::decode_command`] already has).
+    pub fn apply(&mut self, command: &crate::Command) -> bool {
+        use crate::Command;
+        match *command {
+            Command::Gait(gait) => self.gait = gait,
+            Command::Frequency(v) => self.frequency_hz = v,
+            Command::Amplitude(v) => self.amplitude = v,
+            Command::Turn(v) => self.turn = v,
+            Command::Height(v) => self.height_m = v,
+            Command::Mode(_) | Command::Heartbeat(_) => return false,
+        }
+        true
     }
 }

@@ -1,0 +1,369 @@
+//! Commands (operator → robot): types, validation, decoding and encoding.
+//!
+//! On the wire each command key carries one bare value. JSON: `"trot"`, `2.0` (or `2`), `0.8`,
+//! `-0.5`, `0.2`, `"walk"`, `{"operator": "laptop", "seq": 17}`. Postcard: the same value
+//! serialized alone (a gait or mode is its varint index, a number is an 8-byte little-endian
+//! `f64`, a heartbeat is the string then the varint `seq`).
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::ops::RangeInclusive;
+
+use crate::error::{EncodeError, PayloadError};
+use crate::keys::{parse_key, validate_operator_id, CommandKind, IdError, KeyError, KeyKind};
+use crate::schema::{parse_encoding, Format, Marking, Schema};
+use crate::setpoint::{range, Gait, Mode, UnknownName};
+use crate::MAX_PAYLOAD_BYTES;
+
+/// `cmd/heartbeat`: sent at 10 to 20 Hz; the watchdog stands the robot when it stops.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Heartbeat {
+    /// Operator id, same rule as robot ids.
+    pub operator: String,
+    /// Increments by one per heartbeat, so the robot can count losses.
+    pub seq: u64,
+}
+
+/// One command, as decoded from one `cmd/...` sample.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Gait(Gait),
+    /// Hz, 0.0 to 3.0.
+    Frequency(f64),
+    /// -1.0 to 1.0.
+    Amplitude(f64),
+    /// -1.0 (full right) to 1.0 (full left).
+    Turn(f64),
+    /// Standing hip height, m, 0.16 to 0.22.
+    Height(f64),
+    Mode(Mode),
+    Heartbeat(Heartbeat),
+}
+
+/// A command that was not accepted. Prints as a sentence naming the key, the value and what is
+/// allowed, e.g. `cmd/frequency: 5.0 Hz is out of range; allowed 0.0 to 3.0 Hz`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CommandError {
+    /// The key is not a command key.
+    NotACommand(KeyError),
+    /// The payload could not be decoded.
+    Payload {
+        kind: CommandKind,
+        error: PayloadError,
+    },
+    /// A number outside its range.
+    OutOfRange {
+        kind: CommandKind,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    /// NaN or infinite.
+    NotFinite { kind: CommandKind, value: f64 },
+    /// A gait or mode name that does not exist.
+    UnknownName {
+        kind: CommandKind,
+        error: UnknownName,
+    },
+    /// A heartbeat whose operator id is invalid.
+    BadOperator(IdError),
+}
+
+impl CommandError {
+    /// The key suffix the error is about, e.g. `"cmd/frequency"`, for [`crate::Event::key`].
+    pub fn key(&self) -> &str {
+        match self {
+            CommandError::NotACommand(_) => "cmd",
+            CommandError::Payload { kind, .. }
+            | CommandError::OutOfRange { kind, .. }
+            | CommandError::NotFinite { kind, .. }
+            | CommandError::UnknownName { kind, .. } => kind.suffix(),
+            CommandError::BadOperator(_) => CommandKind::Heartbeat.suffix(),
+        }
+    }
+}
+
+impl fmt::Display for CommandError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let key = self.key();
+        match self {
+            CommandError::NotACommand(e) => write!(f, "{e}"),
+            CommandError::Payload { kind, error } => {
+                write!(f, "{key}: {error}; expected {}", expected(*kind))
+            }
+            CommandError::OutOfRange {
+                kind,
+                value,
+                min,
+                max,
+            } => {
+                let u = unit(*kind);
+                write!(
+                    f,
+                    "{key}: {value:?}{u} is out of range; allowed {min:?} to {max:?}{u}"
+                )
+            }
+            CommandError::NotFinite { kind, value } => {
+                write!(
+                    f,
+                    "{key}: {value:?} is not a finite number; allowed {}",
+                    allowed(*kind)
+                )
+            }
+            CommandError::UnknownName { error, .. } => write!(f, "{key}: {error}"),
+            CommandError::BadOperator(e) => write!(f, "{key}: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for CommandError {}
+
+/// The range of a numeric command.
+pub const fn range_of(kind: CommandKind) -> Option<RangeInclusive<f64>> {
+    match kind {
+        CommandKind::Frequency => Some(range::FREQUENCY_HZ),
+        CommandKind::Amplitude => Some(range::AMPLITUDE),
+        CommandKind::Turn => Some(range::TURN),
+        CommandKind::Height => Some(range::HEIGHT_M),
+        _ => None,
+    }
+}
+
+fn unit(kind: CommandKind) -> &'static str {
+    match kind {
+        CommandKind::Frequency => " Hz",
+        CommandKind::Height => " m",
+        _ => "",
+    }
+}
+
+fn allowed(kind: CommandKind) -> String {
+    match range_of(kind) {
+        Some(r) => format!("{:?} to {:?}{}", r.start(), r.end(), unit(kind)),
+        None => String::new(),
+    }
+}
+
+/// What a command key takes, for decode errors.
+fn expected(kind: CommandKind) -> String {
+    match kind {
+        CommandKind::Gait => format!("a gait name, one of {}", Gait::names()),
+        CommandKind::Mode => format!("a mode name, one of {}", Mode::names()),
+        CommandKind::Heartbeat => r#"{"operator": "<id>", "seq": <integer>}"#.to_string(),
+        _ => format!("a number from {}", allowed(kind)),
+    }
+}
+
+impl Command {
+    pub fn kind(&self) -> CommandKind {
+        match self {
+            Command::Gait(_) => CommandKind::Gait,
+            Command::Frequency(_) => CommandKind::Frequency,
+            Command::Amplitude(_) => CommandKind::Amplitude,
+            Command::Turn(_) => CommandKind::Turn,
+            Command::Height(_) => CommandKind::Height,
+            Command::Mode(_) => CommandKind::Mode,
+            Command::Heartbeat(_) => CommandKind::Heartbeat,
+        }
+    }
+
+    pub fn schema(&self) -> Schema {
+        Schema::Command(self.kind())
+    }
+
+    /// The encoding string to publish this command with.
+    pub fn encoding(&self, format: Format) -> &'static str {
+        self.schema().encoding(format)
+    }
+
+    /// Checks ranges (NaN and infinity rejected) and the heartbeat's operator id.
+    pub fn validate(&self) -> Result<(), CommandError> {
+        let kind = self.kind();
+        let value = match self {
+            Command::Frequency(v)
+            | Command::Amplitude(v)
+            | Command::Turn(v)
+            | Command::Height(v) => *v,
+            Command::Heartbeat(hb) => {
+                return validate_operator_id(&hb.operator).map_err(CommandError::BadOperator)
+            }
+            Command::Gait(_) | Command::Mode(_) => return Ok(()),
+        };
+        let Some(r) = range_of(kind) else {
+            return Ok(());
+        };
+        if !value.is_finite() {
+            Err(CommandError::NotFinite { kind, value })
+        } else if !r.contains(&value) {
+            Err(CommandError::OutOfRange {
+                kind,
+                value,
+                min: *r.start(),
+                max: *r.end(),
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Encodes the bare value, without validating (tests send bad commands on purpose).
+    pub fn encode(&self, format: Format) -> Result<Vec<u8>, EncodeError> {
+        let schema = self.schema().suffix();
+        match format {
+            Format::Postcard => match self {
+                Command::Gait(g) => postcard::to_allocvec(g),
+                Command::Mode(m) => postcard::to_allocvec(m),
+                Command::Heartbeat(hb) => postcard::to_allocvec(hb),
+                Command::Frequency(v)
+                | Command::Amplitude(v)
+                | Command::Turn(v)
+                | Command::Height(v) => postcard::to_allocvec(v),
+            }
+            .map_err(|error| EncodeError::Postcard { schema, error }),
+            Format::Json => match self {
+                Command::Gait(g) => serde_json::to_vec(g),
+                Command::Mode(m) => serde_json::to_vec(m),
+                Command::Heartbeat(hb) => serde_json::to_vec(hb),
+                Command::Frequency(v)
+                | Command::Amplitude(v)
+                | Command::Turn(v)
+                | Command::Height(v) => serde_json::to_vec(v),
+            }
+            .map_err(|e| EncodeError::Json {
+                schema,
+                error: e.to_string(),
+            }),
+        }
+    }
+}
+
+/// Decodes and validates one command. `encoding` is the sample's encoding string: postcard when
+/// it says so, JSON otherwise (`application/json`, `text/plain`, unknown or absent). For
+/// `text/plain` and unmarked payloads a bare word (`trot`) or number (`2`, `nan`) is accepted too.
+pub fn decode_command(
+    kind: CommandKind,
+    encoding: Option<&str>,
+    payload: &[u8],
+) -> Result<Command, CommandError> {
+    let command = decode_unvalidated(kind, encoding, payload)?;
+    command.validate()?;
+    Ok(command)
+}
+
+/// [`decode_command`] for a full key such as `stoch/dog1/cmd/gait`.
+pub fn decode_command_at(
+    key: &str,
+    encoding: Option<&str>,
+    payload: &[u8],
+) -> Result<Command, CommandError> {
+    let parsed = parse_key(key).map_err(CommandError::NotACommand)?;
+    match parsed.kind {
+        KeyKind::Command(kind) => decode_command(kind, encoding, payload),
+        _ => Err(CommandError::NotACommand(KeyError::Unknown {
+            key: crate::error::cut(key, 128),
+        })),
+    }
+}
+
+fn decode_unvalidated(
+    kind: CommandKind,
+    encoding: Option<&str>,
+    payload: &[u8],
+) -> Result<Command, CommandError> {
+    let fail = |error| CommandError::Payload { kind, error };
+    if payload.len() > MAX_PAYLOAD_BYTES {
+        return Err(fail(PayloadError::TooLarge { len: payload.len() }));
+    }
+    let enc = parse_encoding(encoding);
+    enc.check(Schema::Command(kind)).map_err(fail)?;
+    match enc.marking {
+        Marking::Postcard => from_postcard(kind, payload),
+        m => from_json(
+            kind,
+            payload,
+            matches!(m, Marking::Text | Marking::Unmarked),
+        ),
+    }
+}
+
+fn from_postcard(kind: CommandKind, payload: &[u8]) -> Result<Command, CommandError> {
+    fn pc<'a, T: Deserialize<'a>>(kind: CommandKind, p: &'a [u8]) -> Result<T, CommandError> {
+        postcard::from_bytes(p).map_err(|e| CommandError::Payload {
+            kind,
+            error: PayloadError::postcard(p, e),
+        })
+    }
+    // Names are read as their index so that an unknown index is an UnknownName error.
+    let index = |what| -> Result<usize, CommandError> {
+        let i: u32 = pc(kind, payload)?;
+        let (count, allowed) = match what {
+            "gait" => (Gait::ALL.len(), Gait::names()),
+            _ => (Mode::ALL.len(), Mode::names()),
+        };
+        match usize::try_from(i) {
+            Ok(i) if i < count => Ok(i),
+            _ => Err(CommandError::UnknownName {
+                kind,
+                error: UnknownName {
+                    what,
+                    given: format!("#{i}"),
+                    allowed,
+                },
+            }),
+        }
+    };
+    Ok(match kind {
+        CommandKind::Gait => Command::Gait(Gait::ALL[index("gait")?]),
+        CommandKind::Mode => Command::Mode(Mode::ALL[index("mode")?]),
+        CommandKind::Heartbeat => Command::Heartbeat(pc(kind, payload)?),
+        _ => number(kind, pc(kind, payload)?),
+    })
+}
+
+fn number(kind: CommandKind, v: f64) -> Command {
+    match kind {
+        CommandKind::Frequency => Command::Frequency(v),
+        CommandKind::Amplitude => Command::Amplitude(v),
+        CommandKind::Turn => Command::Turn(v),
+        _ => Command::Height(v),
+    }
+}
+
+fn from_json(kind: CommandKind, payload: &[u8], bare: bool) -> Result<Command, CommandError> {
+    let fail = |e: &serde_json::Error| CommandError::Payload {
+        kind,
+        error: PayloadError::json(payload, e),
+    };
+    // A bare token (no quotes, spaces or brackets), accepted from text/plain and unmarked payloads.
+    let word = std::str::from_utf8(payload)
+        .ok()
+        .map(str::trim)
+        .filter(|w| bare && !w.is_empty() && w.len() <= 64)
+        .filter(|w| {
+            w.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c))
+        });
+    let name = || -> Result<String, CommandError> {
+        match (serde_json::from_slice::<String>(payload), word) {
+            (Ok(s), _) => Ok(crate::error::cut(&s, 64)),
+            (Err(_), Some(w)) => Ok(w.to_string()),
+            (Err(e), None) => Err(fail(&e)),
+        }
+    };
+    let unknown = |error| CommandError::UnknownName { kind, error };
+    Ok(match kind {
+        CommandKind::Gait => Command::Gait(name()?.parse().map_err(unknown)?),
+        CommandKind::Mode => Command::Mode(name()?.parse().map_err(unknown)?),
+        CommandKind::Heartbeat => {
+            Command::Heartbeat(serde_json::from_slice(payload).map_err(|e| fail(&e))?)
+        }
+        _ => {
+            let v = match (serde_json::from_slice::<f64>(payload), word) {
+                (Ok(v), _) => v,
+                (Err(e), Some(w)) => w.parse().map_err(|_| fail(&e))?,
+                (Err(e), None) => return Err(fail(&e)),
+            };
+            number(kind, v)
+        }
+    })
+}
