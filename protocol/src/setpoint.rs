@@ -18,7 +18,10 @@ pub enum Gait {
     Bound,
     Walk,
     Gallop,
+    // serde's kebab-case would say "modified-trot1"; the wire name is `name()`'s.
+    #[serde(rename = "modified-trot-1", alias = "modified-trot1")]
     ModifiedTrot1,
+    #[serde(rename = "modified-trot-2", alias = "modified-trot2")]
     ModifiedTrot2,
     Pace,
     Pronk,
