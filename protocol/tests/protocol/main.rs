@@ -1,0 +1,13 @@
+//! The protocol crate's integration tests (one binary; one module per concern).
+
+mod alloc_meter;
+mod commands;
+mod encodings;
+mod golden;
+mod hostile;
+mod keys;
+mod roundtrip;
+mod strategies;
+
+#[global_allocator]
+static METER: alloc_meter::Meter = alloc_meter::Meter;

@@ -1,0 +1,269 @@
+//! proptest strategies for every message type.
+
+use proptest::prelude::*;
+use stoch_protocol::*;
+
+pub fn f() -> impl Strategy<Value = f64> {
+    any::<f64>().prop_filter("finite", |v| v.is_finite())
+}
+
+fn f3() -> impl Strategy<Value = [f64; 3]> {
+    prop::array::uniform3(f())
+}
+
+fn f4() -> impl Strategy<Value = [f64; 4]> {
+    prop::array::uniform4(f())
+}
+
+pub fn gait() -> impl Strategy<Value = Gait> {
+    prop::sample::select(Gait::ALL.to_vec())
+}
+
+pub fn mode() -> impl Strategy<Value = Mode> {
+    prop::sample::select(Mode::ALL.to_vec())
+}
+
+pub fn joint() -> impl Strategy<Value = Joint> {
+    prop::sample::select(Joint::ALL.to_vec())
+}
+
+pub fn id() -> impl Strategy<Value = String> {
+    "[a-z0-9][a-z0-9_-]{0,31}"
+}
+
+pub fn joints() -> impl Strategy<Value = JointsFrame> {
+    let sample = (f(), f(), f(), f(), any::<bool>()).prop_map(|(t, c, m, p, l)| JointSample {
+        target_rad: t,
+        commanded_rad: c,
+        measured_rad: m,
+        pulse_us: p,
+        limited: l,
+    });
+    (any::<u64>(), any::<u64>(), prop::array::uniform8(sample)).prop_map(
+        |(tick, stamp_ns, joints)| JointsFrame {
+            tick,
+            stamp_ns,
+            joints,
+        },
+    )
+}
+
+pub fn cpg() -> impl Strategy<Value = CpgFrame> {
+    let head = (any::<u64>(), any::<u64>(), gait(), f(), f(), f());
+    let arrays = (f4(), f4(), f4(), f4(), f4(), f4(), f4());
+    let flags = (
+        prop::array::uniform4(any::<bool>()),
+        prop::array::uniform4(any::<bool>()),
+    );
+    (head, arrays, flags).prop_map(
+        |((tick, stamp_ns, gait, w, wd, a), (p, o, t, x, y, tx, ty), (rc, ss))| CpgFrame {
+            tick,
+            stamp_ns,
+            gait,
+            omega_rad_s: w,
+            omega_desired_rad_s: wd,
+            amplitude: a,
+            phase_rad: p,
+            offset_rad: o,
+            turn_alpha: t,
+            foot_x_m: x,
+            foot_y_m: y,
+            foot_target_x_m: tx,
+            foot_target_y_m: ty,
+            reach_clamped: rc,
+            speed_scaled: ss,
+        },
+    )
+}
+
+pub fn imu() -> impl Strategy<Value = ImuFrame> {
+    (
+        any::<u64>(),
+        any::<u64>(),
+        f3(),
+        f3(),
+        f3(),
+        f(),
+        f(),
+        f(),
+        any::<bool>(),
+    )
+        .prop_map(|(tick, stamp_ns, a, g, m, r, p, y, valid)| ImuFrame {
+            tick,
+            stamp_ns,
+            accel_m_s2: a,
+            gyro_rad_s: g,
+            mag_ut: m,
+            roll_rad: r,
+            pitch_rad: p,
+            yaw_rad: y,
+            valid,
+        })
+}
+
+pub fn limits() -> impl Strategy<Value = LimitsFrame> {
+    (
+        any::<u64>(),
+        any::<u64>(),
+        prop::array::uniform8(any::<bool>()),
+        prop::array::uniform8(f()),
+    )
+        .prop_map(|(tick, stamp_ns, pressed, voltage_v)| LimitsFrame {
+            tick,
+            stamp_ns,
+            pressed,
+            voltage_v,
+        })
+}
+
+pub fn loop_health() -> impl Strategy<Value = LoopHealth> {
+    let floats = (f(), f(), f(), f(), f(), f(), f());
+    let counts = prop::array::uniform8(any::<u64>());
+    (floats, counts).prop_map(|((rate, l50, l99, lmax, c50, c99, cmax), n)| LoopHealth {
+        tick: n[0],
+        stamp_ns: n[1],
+        rate_hz: rate,
+        lateness_p50_us: l50,
+        lateness_p99_us: l99,
+        lateness_max_us: lmax,
+        compute_p50_us: c50,
+        compute_p99_us: c99,
+        compute_max_us: cmax,
+        ticks: n[2],
+        overruns: n[3],
+        missed_ticks: n[4],
+        i2c_errors: n[5],
+        spi_errors: n[6],
+        telemetry_drops: n[7],
+    })
+}
+
+pub fn fault() -> impl Strategy<Value = Fault> {
+    prop_oneof![
+        Just(Fault::ServoBoard),
+        joint().prop_map(Fault::Encoder),
+        joint().prop_map(Fault::StuckJoint),
+        Just(Fault::ImuLost),
+        Just(Fault::LoopOverrun),
+        "x-[a-z0-9:-]{0,12}".prop_map(Fault::Other),
+    ]
+}
+
+fn robot_mode() -> impl Strategy<Value = RobotMode> {
+    prop::sample::select(RobotMode::ALL.to_vec())
+}
+
+fn watchdog() -> impl Strategy<Value = Watchdog> {
+    prop::sample::select(vec![
+        Watchdog::Ok,
+        Watchdog::NoOperator,
+        Watchdog::OperatorLostStand,
+        Watchdog::OperatorLostSit,
+    ])
+}
+
+pub fn status() -> impl Strategy<Value = Status> {
+    let head = (any::<u64>(), any::<u64>(), robot_mode(), any::<bool>());
+    let sp = (gait(), f(), f(), f(), f());
+    let tail = (
+        prop::collection::vec(fault(), 0..5),
+        watchdog(),
+        prop::option::of(id()),
+        any::<u64>(),
+        any::<u64>(),
+    );
+    (head, sp, tail).prop_map(
+        |((tick, stamp_ns, mode, estop), (g, fr, a, t, h), (faults, wd, op, rej, acc))| Status {
+            tick,
+            stamp_ns,
+            mode,
+            estop_latched: estop,
+            gait: g,
+            frequency_hz: fr,
+            amplitude: a,
+            turn: t,
+            height_m: h,
+            faults,
+            watchdog: wd,
+            active_operator: op,
+            rejected_commands: rej,
+            accepted_commands: acc,
+        },
+    )
+}
+
+pub fn event() -> impl Strategy<Value = Event> {
+    let kind = prop::sample::select(vec![
+        EventKind::Rejected,
+        EventKind::Fault,
+        EventKind::FaultCleared,
+        EventKind::Mode,
+        EventKind::Watchdog,
+        EventKind::Operator,
+        EventKind::Notice,
+    ]);
+    (
+        any::<u64>(),
+        any::<u64>(),
+        kind,
+        ".{0,80}",
+        prop::option::of("[a-z/]{0,20}"),
+    )
+        .prop_map(|(tick, stamp_ns, kind, message, key)| Event {
+            tick,
+            stamp_ns,
+            kind,
+            message,
+            key,
+        })
+}
+
+pub fn info() -> impl Strategy<Value = Info> {
+    (
+        id(),
+        "[0-9.a-z-]{0,12}",
+        any::<u32>(),
+        any::<bool>(),
+        f(),
+        ".{0,200}",
+    )
+        .prop_map(
+            |(robot_id, robot_version, protocol_version, sim, rate_hz, config_toml)| Info {
+                robot_id,
+                robot_version,
+                protocol_version,
+                sim,
+                rate_hz,
+                config_toml,
+            },
+        )
+}
+
+/// Commands that pass validation.
+pub fn valid_command() -> impl Strategy<Value = Command> {
+    prop_oneof![
+        gait().prop_map(Command::Gait),
+        (0.0f64..=3.0).prop_map(Command::Frequency),
+        (-1.0f64..=1.0).prop_map(Command::Amplitude),
+        (-1.0f64..=1.0).prop_map(Command::Turn),
+        (0.16f64..=0.22).prop_map(Command::Height),
+        mode().prop_map(Command::Mode),
+        (id(), any::<u64>())
+            .prop_map(|(operator, seq)| Command::Heartbeat(Heartbeat { operator, seq })),
+    ]
+}
+
+/// Any message, for the generic decoder.
+pub fn message() -> impl Strategy<Value = Message> {
+    prop_oneof![
+        valid_command().prop_map(Message::Command),
+        joints().prop_map(Message::Joints),
+        cpg().prop_map(Message::Cpg),
+        imu().prop_map(Message::Imu),
+        limits().prop_map(Message::Limits),
+        loop_health().prop_map(Message::Loop),
+        status().prop_map(Message::Status),
+        event().prop_map(Message::Event),
+        info().prop_map(Message::Info),
+    ]
+}
