@@ -63,3 +63,7 @@ pub use status::{Event, EventKind, Fault, Info, RobotMode, Status, Watchdog};
 pub use telemetry::{
     CpgFrame, ImuFrame, Joint, JointSample, JointsFrame, Leg, LimitsFrame, LoopHealth,
 };
+
+/// The protocol reference, `protocol/PROTOCOL.md` (its Rust example is a doctest).
+#[doc = include_str!("../PROTOCOL.md")]
+pub mod reference {}

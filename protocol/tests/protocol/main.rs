@@ -2,6 +2,7 @@
 
 mod alloc_meter;
 mod commands;
+mod docs;
 mod encodings;
 mod golden;
 mod hostile;
