@@ -259,7 +259,7 @@ pub fn decode_command_at(
     let parsed = parse_key(key).map_err(CommandError::NotACommand)?;
     match parsed.kind {
         KeyKind::Command(kind) => decode_command(kind, encoding, payload),
-        _ => Err(CommandError::NotACommand(KeyError::Unknown {
+        _ => Err(CommandError::NotACommand(KeyError::NotACommand {
             key: crate::error::cut(key, 128),
         })),
     }

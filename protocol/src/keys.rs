@@ -355,6 +355,8 @@ pub enum KeyError {
          events, info, alive or operators/<op-id>, optionally under json/"
     )]
     Unknown { key: String },
+    #[error("key {key:?} is not a command key; commands go to stoch/<id>/cmd/<name>")]
+    NotACommand { key: String },
     #[error("key {key:?}: only telemetry, status, events and info are mirrored under json/")]
     NotMirrored { key: String },
 }

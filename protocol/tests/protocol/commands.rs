@@ -283,7 +283,10 @@ fn decode_command_at_full_keys() {
         Command::Height(0.2)
     );
     let err = decode_command_at("stoch/dog1/status", None, b"0.2").unwrap_err();
-    assert!(matches!(err, CommandError::NotACommand(_)), "{err}");
+    assert_eq!(
+        err.to_string(),
+        "key \"stoch/dog1/status\" is not a command key; commands go to stoch/<id>/cmd/<name>"
+    );
     let err = decode_command_at("stoch/Dog/cmd/height", None, b"0.2").unwrap_err();
     assert!(err.to_string().contains("robot id \"Dog\""), "{err}");
 }
