@@ -1,0 +1,150 @@
+//! Typed configuration of the control core, with DESIGN.md's defaults, loadable from TOML.
+//!
+//! Every section has `#[serde(default)]`, so a file only names what it changes, and
+//! `deny_unknown_fields`, so a misspelt key is an error rather than a silently ignored line.
+//! After parsing, [`ControlConfig::validate`] checks every value and names the key, the value
+//! and what is allowed.
+
+mod error;
+mod gaits;
+mod servos;
+mod validate;
+
+pub use error::{parse_toml, ConfigError};
+pub use gaits::{GaitConfig, GaitsConfig, LegPaths, PathWeightsConfig};
+pub use servos::{ServoConfig, ServosConfig};
+
+use serde::{Deserialize, Serialize};
+
+/// Everything the control core needs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlConfig {
+    pub gains: GainsConfig,
+    pub geometry: GeometryConfig,
+    pub limits: LimitsConfig,
+    pub turning: TurningConfig,
+    pub pwm: PwmConfig,
+    pub servos: ServosConfig,
+    pub gaits: GaitsConfig,
+}
+
+/// Filter and coupling gains (DESIGN.md 4.7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GainsConfig {
+    /// CPG coupling K, 1/s (phase errors decay at 4K).
+    pub coupling_k_per_s: f64,
+    /// Frequency filter a_ω, 1/s.
+    pub omega_gain_per_s: f64,
+    /// Phase-offset filter a_Φ, 1/s.
+    pub offset_gain_per_s: f64,
+    /// Foot low-pass filter a_X, 1/s.
+    pub foot_filter_gain_per_s: f64,
+    /// Turning filter a_t, 1/s.
+    pub turn_gain_per_s: f64,
+}
+
+impl Default for GainsConfig {
+    fn default() -> Self {
+        GainsConfig {
+            coupling_k_per_s: 2.0,
+            omega_gain_per_s: 1.25,
+            offset_gain_per_s: 1.25,
+            foot_filter_gain_per_s: 10.0,
+            turn_gain_per_s: 3.0,
+        }
+    }
+}
+
+/// Leg geometry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GeometryConfig {
+    pub thigh_m: f64,
+    pub shank_m: f64,
+    /// Distance kept from the stretched and folded singularities; targets beyond are projected.
+    pub reach_margin_m: f64,
+    /// The hip height the gait weights were fitted at; `height_m` shifts the path from it.
+    pub nominal_height_m: f64,
+    /// Foot x of the standing pose, m (the calibrated standing pose is IK of this at nominal height).
+    pub stand_foot_x_m: f64,
+}
+
+impl Default for GeometryConfig {
+    fn default() -> Self {
+        GeometryConfig {
+            thigh_m: 0.12,
+            shank_m: 0.12,
+            reach_margin_m: 0.002,
+            nominal_height_m: 0.20,
+            stand_foot_x_m: 0.0,
+        }
+    }
+}
+
+/// Joint and servo limits (DESIGN.md 4.4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Hip travel either side of the standing pose, degrees.
+    pub hip_range_deg: f64,
+    /// Knee (shank) travel either side of the standing pose, degrees.
+    pub knee_range_deg: f64,
+    /// Servo speed limit, degrees per second.
+    pub servo_max_speed_deg_s: f64,
+    /// Fraction of the servo limit the stride scaling aims for, leaving room for the filter.
+    pub speed_headroom: f64,
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        LimitsConfig {
+            hip_range_deg: 45.0,
+            knee_range_deg: 70.0,
+            servo_max_speed_deg_s: 461.0,
+            speed_headroom: 0.98,
+        }
+    }
+}
+
+/// Turning options (DESIGN.md 4.6).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TurningConfig {
+    /// Let the inner side step backwards (α down to −1) to turn on the spot.
+    pub inner_side_backward: bool,
+}
+
+/// PCA9685 timing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PwmConfig {
+    /// The board's calibrated oscillator frequency, Hz (nominally 25 MHz, varies by several %).
+    pub oscillator_hz: f64,
+    /// Servo frame rate, Hz.
+    pub frequency_hz: f64,
+}
+
+impl Default for PwmConfig {
+    fn default() -> Self {
+        PwmConfig {
+            oscillator_hz: 25_000_000.0,
+            frequency_hz: 50.0,
+        }
+    }
+}
+
+impl ControlConfig {
+    /// Parses and validates a TOML document holding a control configuration.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: ControlConfig = parse_toml(text)?;
+        config.validate("")?;
+        Ok(config)
+    }
+
+    /// Checks every value; `prefix` is the table this config sits in (e.g. `control.`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        validate::control(self, prefix)
+    }
+}

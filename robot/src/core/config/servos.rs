@@ -1,0 +1,98 @@
+//! Per-servo calibration: the linear map from joint angle to pulse width.
+
+use serde::{Deserialize, Serialize};
+
+/// One servo's map and range.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoConfig {
+    /// Pulse at which the joint sits at `joint_at_neutral_deg`, µs.
+    pub neutral_us: f64,
+    /// Pulse change per degree of joint rotation, µs.
+    pub us_per_deg: f64,
+    /// 1 if a longer pulse turns the joint positively (counter-clockwise seen from the left), else −1.
+    pub direction: i8,
+    /// Accepted pulse range of the servo, µs.
+    pub min_us: f64,
+    pub max_us: f64,
+    /// Joint angle at the neutral pulse, degrees; absent means the calibrated standing pose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_at_neutral_deg: Option<f64>,
+}
+
+impl ServoConfig {
+    /// Kondo KRS-2350HV: 0.7 to 2.3 ms over 270°.
+    pub fn kondo_hip(direction: i8) -> Self {
+        ServoConfig {
+            neutral_us: 1500.0,
+            us_per_deg: 1600.0 / 270.0,
+            direction,
+            min_us: 700.0,
+            max_us: 2300.0,
+            joint_at_neutral_deg: None,
+        }
+    }
+
+    /// Robokits RKI-1203, treated as a generic 1.0 to 2.0 ms servo over 180°.
+    pub fn generic_knee(direction: i8) -> Self {
+        ServoConfig {
+            neutral_us: 1500.0,
+            us_per_deg: 1000.0 / 180.0,
+            direction,
+            min_us: 1000.0,
+            max_us: 2000.0,
+            joint_at_neutral_deg: None,
+        }
+    }
+}
+
+/// The eight servos, in PCA9685 channel order 0 to 7.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ServosConfig {
+    pub fl_hip: ServoConfig,
+    pub fl_knee: ServoConfig,
+    pub fr_hip: ServoConfig,
+    pub fr_knee: ServoConfig,
+    pub hl_hip: ServoConfig,
+    pub hl_knee: ServoConfig,
+    pub hr_hip: ServoConfig,
+    pub hr_knee: ServoConfig,
+}
+
+impl Default for ServosConfig {
+    /// Right-side servos are mounted mirrored, so their direction is reversed.
+    fn default() -> Self {
+        ServosConfig {
+            fl_hip: ServoConfig::kondo_hip(1),
+            fl_knee: ServoConfig::generic_knee(1),
+            fr_hip: ServoConfig::kondo_hip(-1),
+            fr_knee: ServoConfig::generic_knee(-1),
+            hl_hip: ServoConfig::kondo_hip(1),
+            hl_knee: ServoConfig::generic_knee(1),
+            hr_hip: ServoConfig::kondo_hip(-1),
+            hr_knee: ServoConfig::generic_knee(-1),
+        }
+    }
+}
+
+/// Config key of each channel, in channel order.
+pub const SERVO_KEYS: [&str; 8] = [
+    "fl_hip", "fl_knee", "fr_hip", "fr_knee", "hl_hip", "hl_knee", "hr_hip", "hr_knee",
+];
+
+impl ServosConfig {
+    /// The servos in channel order.
+    pub fn in_channel_order(&self) -> [&ServoConfig; 8] {
+        [
+            &self.fl_hip,
+            &self.fl_knee,
+            &self.fr_hip,
+            &self.fr_knee,
+            &self.hl_hip,
+            &self.hl_knee,
+            &self.hr_hip,
+            &self.hr_knee,
+        ]
+    }
+}

@@ -1,0 +1,72 @@
+//! The gait table (DESIGN.md 4.5): phase offsets and per-leg path weights for each gait.
+
+use super::geometry::LEG_COUNT;
+use super::trajectory::PathWeights;
+use stoch_protocol::Gait;
+
+/// The default trot path, fitted to Stoch's recorded trot for 0.12 + 0.12 m links at 0.20 m.
+pub const DEFAULT_WEIGHTS: PathWeights = PathWeights {
+    x: [0.0000, 0.0638, 0.0173, 0.0045, -0.0075, 0.0015],
+    y: [-0.2000, -0.0020, -0.0149, -0.0013, -0.0046, -0.0029],
+};
+
+/// The high-step, short-stride path of `modified-trot-1`.
+pub const HIGH_STEP_WEIGHTS: PathWeights = PathWeights {
+    x: [0.0, 0.0165, 0.0054, 0.0025, -0.0035, -0.0002],
+    y: [-0.1847, 0.0081, -0.0249, -0.0128, -0.0093, 0.0031],
+};
+
+/// Default phase leads Φ in FL, FR, HL, HR order, in cycles (Φ_i = 2π × cycles).
+pub fn default_offsets_cycles(gait: Gait) -> [f64; LEG_COUNT] {
+    match gait {
+        Gait::Trot | Gait::ModifiedTrot1 => [0.0, 0.5, 0.5, 0.0],
+        Gait::Bound => [0.0, 0.0, 0.5, 0.5],
+        Gait::Walk => [0.0, 0.5, 0.25, 0.75],
+        Gait::Gallop => [0.0, 0.9, 0.4, 0.5],
+        Gait::ModifiedTrot2 => [0.0, 0.5, 0.6, 0.1],
+        Gait::Pace => [0.0, 0.5, 0.0, 0.5],
+        Gait::Pronk => [0.0, 0.0, 0.0, 0.0],
+    }
+}
+
+/// Default path weights of a gait (the same for every leg).
+pub fn default_weights(gait: Gait) -> PathWeights {
+    match gait {
+        Gait::ModifiedTrot1 => HIGH_STEP_WEIGHTS,
+        _ => DEFAULT_WEIGHTS,
+    }
+}
+
+/// Recommended stride-frequency band of a gait, Hz (advisory: shown to the operator).
+pub fn default_frequency_band_hz(gait: Gait) -> [f64; 2] {
+    match gait {
+        Gait::Walk => [0.5, 1.5],
+        Gait::Bound | Gait::Gallop => [1.5, 2.5],
+        _ => [1.0, 2.5],
+    }
+}
+
+/// One gait, resolved for the controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitParams {
+    /// Φ_i in radians, FL first.
+    pub offsets_rad: [f64; LEG_COUNT],
+    pub weights: [PathWeights; LEG_COUNT],
+    pub frequency_band_hz: [f64; 2],
+}
+
+/// Every gait, indexed by [`Gait::index`], so lookup in the tick is an array index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitTable {
+    gaits: [GaitParams; Gait::ALL.len()],
+}
+
+impl GaitTable {
+    pub fn new(gaits: [GaitParams; Gait::ALL.len()]) -> Self {
+        GaitTable { gaits }
+    }
+
+    pub fn get(&self, gait: Gait) -> &GaitParams {
+        &self.gaits[gait.index()]
+    }
+}

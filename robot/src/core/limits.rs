@@ -1,0 +1,123 @@
+//! Joint limits and the servo speed limit, applied to every commanded joint (DESIGN.md 4.4, 5).
+//!
+//! Order matters: the IK target is clamped into the joint box, a box-clamped target that would
+//! cross onto the other IK branch is folded back onto the branch boundary, and then each joint
+//! moves from its previous command by at most the servo speed × dt. Both the box clamp and the
+//! per-joint rate clamp are monotone maps, so a previous command and a target that are both on
+//! the knee-back branch and in the box give a result that is too.
+
+use super::geometry::LegJoints;
+
+/// A closed interval of joint angle, radians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointRange {
+    pub min_rad: f64,
+    pub max_rad: f64,
+}
+
+impl JointRange {
+    /// `centre ± half_width`.
+    pub fn about(centre_rad: f64, half_width_rad: f64) -> Self {
+        JointRange {
+            min_rad: centre_rad - half_width_rad,
+            max_rad: centre_rad + half_width_rad,
+        }
+    }
+
+    pub fn contains(&self, angle_rad: f64) -> bool {
+        angle_rad >= self.min_rad && angle_rad <= self.max_rad
+    }
+
+    pub fn clamp(&self, angle_rad: f64) -> f64 {
+        angle_rad.clamp(self.min_rad, self.max_rad)
+    }
+}
+
+/// The safety envelope of one leg.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    pub hip: JointRange,
+    pub knee: JointRange,
+    pub max_speed_rad_s: f64,
+}
+
+/// A limited command and which limits acted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitedJoints {
+    pub joints: LegJoints,
+    /// The target was outside the joint box (or across the branch) and was clamped.
+    pub joint_limited: bool,
+    /// A joint would have moved faster than the servo limit and was slowed.
+    pub rate_limited: bool,
+}
+
+impl JointLimits {
+    /// Clamps `target` into the box on the knee-back branch, without a speed limit.
+    pub fn clamp_to_box(&self, target: LegJoints) -> (LegJoints, bool) {
+        let mut joints = LegJoints::new(
+            self.hip.clamp(target.hip_rad),
+            self.knee.clamp(target.knee_rad),
+        );
+        if joints.knee_rad < joints.hip_rad {
+            // Fold onto Φ = 0 at the nearest common angle both joints may take.
+            let lo = self.hip.min_rad.max(self.knee.min_rad);
+            let hi = self.hip.max_rad.min(self.knee.max_rad);
+            let common = (0.5 * (joints.hip_rad + joints.knee_rad)).clamp(lo, hi);
+            joints = LegJoints::new(common, common);
+        }
+        let limited = joints != target;
+        (joints, limited)
+    }
+
+    /// The full limit pipeline: box, branch, then speed relative to `previous` over `dt_s`.
+    pub fn apply(&self, target: LegJoints, previous: LegJoints, dt_s: f64) -> LimitedJoints {
+        let (boxed, joint_limited) = self.clamp_to_box(target);
+        let max_step_rad = self.max_speed_rad_s * dt_s.max(0.0);
+        let (hip_rad, hip_slowed) = step_towards(previous.hip_rad, boxed.hip_rad, max_step_rad);
+        let (knee_rad, knee_slowed) = step_towards(previous.knee_rad, boxed.knee_rad, max_step_rad);
+        LimitedJoints {
+            joints: LegJoints::new(hip_rad, knee_rad),
+            joint_limited,
+            rate_limited: hip_slowed || knee_slowed,
+        }
+    }
+}
+
+/// Moves from `from` towards `to` by at most `max_step`; reports whether it was cut short.
+fn step_towards(from: f64, to: f64, max_step: f64) -> (f64, bool) {
+    let step = to - from;
+    if step.abs() <= max_step {
+        (to, false)
+    } else {
+        (from + max_step.copysign(step), true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> JointLimits {
+        JointLimits {
+            hip: JointRange::about(-0.5857, 45f64.to_radians()),
+            knee: JointRange::about(0.5857, 70f64.to_radians()),
+            max_speed_rad_s: 461f64.to_radians(),
+        }
+    }
+
+    #[test]
+    fn box_clamp_never_crosses_the_branch() {
+        let (joints, limited) = limits().clamp_to_box(LegJoints::new(1.0, -1.0));
+        assert!(limited);
+        assert!(joints.flexion_rad() >= 0.0);
+        assert!(limits().hip.contains(joints.hip_rad) && limits().knee.contains(joints.knee_rad));
+    }
+
+    #[test]
+    fn speed_is_capped_per_joint() {
+        let out = limits().apply(LegJoints::new(0.0, 0.6), LegJoints::new(-0.5, 0.5), 0.02);
+        assert!(out.rate_limited);
+        assert!((out.joints.hip_rad - (-0.5 + 461f64.to_radians() * 0.02)).abs() < 1e-12);
+        assert!((out.joints.knee_rad - 0.6).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,137 @@
+use stoch_protocol::Gait;
+use stoch_robot::config::RobotConfig;
+use stoch_robot::core::servo::PwmTiming;
+use stoch_robot::core::{ControlConfig, Controller};
+
+fn error_of(text: &str) -> String {
+    match RobotConfig::from_toml(text) {
+        Ok(_) => panic!("accepted a bad file:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn an_empty_file_gives_the_design_defaults() {
+    let config = RobotConfig::from_toml("").expect("empty is valid");
+    assert_eq!(config, RobotConfig::default());
+    let g = &config.control.gains;
+    assert_eq!(
+        (
+            g.coupling_k_per_s,
+            g.omega_gain_per_s,
+            g.offset_gain_per_s,
+            g.foot_filter_gain_per_s,
+            g.turn_gain_per_s
+        ),
+        (2.0, 1.25, 1.25, 10.0, 3.0)
+    );
+    assert_eq!(config.rate_hz, 50.0);
+}
+
+#[test]
+fn the_defaults_survive_a_round_trip_through_toml() {
+    let text = toml::to_string(&RobotConfig::default()).expect("serialises");
+    assert_eq!(
+        RobotConfig::from_toml(&text).expect("parses"),
+        RobotConfig::default()
+    );
+}
+
+#[test]
+fn an_out_of_range_value_names_the_key_the_value_and_the_range() {
+    let message = error_of("[control.gains]\ncoupling_k_per_s = -2.0\n");
+    assert!(
+        message.contains("control.gains.coupling_k_per_s"),
+        "{message}"
+    );
+    assert!(message.contains("-2"), "{message}");
+    assert!(message.contains("positive"), "{message}");
+
+    let message = error_of("rate_hz = 5000\n");
+    assert!(
+        message.contains("rate_hz") && message.contains("5000") && message.contains("10 to 1000"),
+        "{message}"
+    );
+
+    let message = error_of("[control.servos.fr_knee]\nneutral_us = 1500\nus_per_deg = 5.5\ndirection = 2\nmin_us = 1000\nmax_us = 2000\n");
+    assert!(
+        message.contains("control.servos.fr_knee.direction") && message.contains("1 or -1"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_wrong_type_or_unknown_key_is_named() {
+    let message = error_of("[control.limits]\nhip_range_deg = \"wide\"\n");
+    assert!(
+        message.contains("control.limits.hip_range_deg"),
+        "{message}"
+    );
+    assert!(message.contains("line 2"), "{message}");
+
+    let message = error_of("[control.gains]\ncoupling = 2.0\n");
+    assert!(
+        message.contains("coupling") && message.contains("unknown field"),
+        "{message}"
+    );
+
+    let message = error_of("[control.gaits.galop]\noffsets_cycles = [0, 0, 0, 0]\n");
+    assert!(message.contains("galop"), "{message}");
+
+    let message = error_of("rate_hz = \n");
+    assert!(message.contains("line 1"), "{message}");
+}
+
+#[test]
+fn a_partial_gait_override_keeps_that_gaits_other_defaults() {
+    let config = RobotConfig::from_toml("[control.gaits.walk]\nfrequency_band_hz = [0.4, 1.2]\n")
+        .expect("valid");
+    let walk = config.control.gaits.get(Gait::Walk);
+    assert_eq!(walk.frequency_band_hz, [0.4, 1.2]);
+    assert_eq!(
+        walk.offsets_cycles,
+        [0.0, 0.5, 0.25, 0.75],
+        "walk keeps its own offsets, not trot's"
+    );
+    let mt1 = config.control.gaits.get(Gait::ModifiedTrot1);
+    assert_eq!(mt1.weights_y[0], -0.1847);
+}
+
+#[test]
+fn per_leg_weights_reach_the_controller() {
+    let text = "[control.gaits.trot.legs.hr]\nweights_x = [0.01, 0.03, 0.0, 0.0, 0.0, 0.0]\nweights_y = [-0.19, 0.0, -0.01, 0.0, 0.0, 0.0]\n";
+    let config = RobotConfig::from_toml(text).expect("valid");
+    let c = Controller::new(&config.control).expect("valid");
+    let trot = c.params().gaits.get(Gait::Trot);
+    assert_eq!(trot.weights[3].x[0], 0.01);
+    assert_eq!(trot.weights[0].x[1], 0.0638);
+}
+
+#[test]
+fn calibration_moves_the_counts() {
+    let nominal = PwmTiming::new(25e6, 50.0);
+    let fast = PwmTiming::new(26.5e6, 50.0);
+    assert_eq!(nominal.prescale, 121);
+    assert_eq!(fast.prescale, 128);
+    // The same 1.5 ms pulse needs a different count on a board with a fast oscillator.
+    assert!((f64::from(fast.counts(1500.0)) - 1500.0 * fast.counts_per_us).abs() <= 0.5);
+    let mut config = ControlConfig::default();
+    config.pwm.oscillator_hz = 26.5e6;
+    let c = Controller::new(&config).expect("valid");
+    assert_eq!(c.params().pwm, fast);
+}
+
+#[test]
+fn the_standing_pose_maps_to_neutral_pulses() {
+    let c = Controller::new(&ControlConfig::default()).expect("valid");
+    let stand = c.params().stand_pose;
+    for (channel, servo) in c.params().servos.iter().enumerate() {
+        let joint = if channel % 2 == 0 {
+            stand.hip_rad
+        } else {
+            stand.knee_rad
+        };
+        assert!((servo.pulse_us(joint) - 1500.0).abs() < 1e-9);
+    }
+    assert_eq!(c.params().pwm.counts(1500.0), 307);
+}

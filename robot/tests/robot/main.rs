@@ -1,0 +1,14 @@
+//! The robot crate's one integration-test binary (each extra binary would link everything again).
+
+mod alloc_counter;
+mod common;
+mod control_config;
+mod cpg_and_gaits;
+mod filter_and_turning;
+mod kinematics_and_basis;
+mod plan_script;
+mod safety_properties;
+mod tick_allocations;
+
+#[global_allocator]
+static ALLOCATOR: alloc_counter::CountingAllocator = alloc_counter::CountingAllocator;
