@@ -1,0 +1,84 @@
+//! [`Rig`]: the four drivers of one robot over any embedded-hal bus. [`crate::PiHardware`] and
+//! [`crate::SimHardware`] are both a `Rig`, on Linux devices and on the simulated bus.
+
+use embedded_hal::i2c::I2c;
+use embedded_hal::spi::SpiDevice;
+
+use crate::config::HardwareConfig;
+use crate::drivers::{EncoderCalibration, EncoderChain, Imu, LimitSwitches, PwmTiming, ServoBoard};
+use crate::error::{BusErrorClass, HwError};
+use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
+
+/// The robot's devices. Construction sends nothing; [`Rig::init`] talks to the chips.
+pub struct Rig<I2C, SPI> {
+    servos: ServoBoard<I2C>,
+    encoders: EncoderChain<SPI>,
+    imu: Imu<I2C>,
+    limits: LimitSwitches<I2C>,
+    timing: PwmTiming,
+}
+
+impl<I2C, SPI> Rig<I2C, SPI>
+where
+    I2C: I2c + Clone,
+    I2C::Error: BusErrorClass,
+    SPI: SpiDevice,
+{
+    /// Builds the drivers, each with its own clone of the shared I2C handle.
+    pub fn new(i2c: I2C, spi: SPI, config: &HardwareConfig) -> Result<Self, HwError> {
+        let servos = ServoBoard::new(i2c.clone(), config.servo_board.address)?;
+        let encoders = EncoderChain::new(spi, EncoderCalibration::from_config(&config.encoders));
+        let imu = Imu::new(i2c.clone(), i2c.clone(), &config.imu);
+        let limits = LimitSwitches::new(
+            [i2c.clone(), i2c],
+            config.limit_switches.adc_addresses,
+            config.limit_switches.pressed_below_v,
+        )?;
+        Ok(Rig {
+            servos,
+            encoders,
+            imu,
+            limits,
+            timing: config.servo_board.timing(),
+        })
+    }
+
+    /// Initialises the servo board (outputs full-off) and, best effort, the IMU and the ADCs.
+    /// Only a servo board failure is returned: without it the robot cannot move. A missing IMU or
+    /// ADC is logged, reported by the reads, and re-initialised when it answers.
+    pub fn init(&mut self) -> Result<(), HwError> {
+        self.servos.init(self.timing.prescale)?;
+        if let Err(error) = self.imu.init() {
+            tracing::warn!(%error, "IMU not ready at start-up; will retry every read");
+        }
+        if let Err(error) = self.limits.init() {
+            tracing::warn!(%error, "limit-switch ADCs not ready at start-up; will retry every read");
+        }
+        Ok(())
+    }
+
+    /// The PWM timing used to turn pulse widths into counts.
+    pub fn pwm_timing(&self) -> PwmTiming {
+        self.timing
+    }
+
+    /// Reads encoders, IMU and limit switches; see [`crate::RobotHardware::read_sensors`].
+    pub fn read_sensors(&mut self, dt_s: f64, out: &mut SensorReadings) -> ReadReport {
+        let mut report = ReadReport::default();
+        report.encoder_bus = self
+            .encoders
+            .read(&mut out.joints, &mut report.encoders)
+            .err();
+        (report.imu, report.magnetometer) = self.imu.read(dt_s, &mut out.imu);
+        self.limits.poll(&mut out.limits, &mut report.limit_adcs);
+        report
+    }
+
+    pub fn write_servo_counts(&mut self, counts: &[u16; JOINT_COUNT]) -> Result<(), HwError> {
+        self.servos.write_counts(counts)
+    }
+
+    pub fn relax(&mut self) -> Result<(), HwError> {
+        self.servos.relax()
+    }
+}

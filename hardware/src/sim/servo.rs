@@ -1,0 +1,135 @@
+//! A hobby servo and the joint it drives: pulse width to target angle, first-order lag, a hard
+//! slew limit (461°/s by default) and a hard mechanical range.
+
+use crate::config::{SimServoConfig, SwitchSide};
+
+/// Pulses outside this window are not servo pulses (a real servo ignores them): it goes limp.
+const VALID_PULSE_US: core::ops::RangeInclusive<f64> = 500.0..=2500.0;
+
+/// One servo's state.
+#[derive(Clone, Debug)]
+pub struct ServoModel {
+    config: SimServoConfig,
+    angle_rad: f64,
+    velocity_rad_s: f64,
+    stuck_at_rad: Option<f64>,
+}
+
+impl ServoModel {
+    pub fn new(config: SimServoConfig, initial_rad: f64) -> Self {
+        let angle_rad = initial_rad.clamp(config.min_rad, config.max_rad);
+        ServoModel {
+            config,
+            angle_rad,
+            velocity_rad_s: 0.0,
+            stuck_at_rad: None,
+        }
+    }
+
+    pub fn angle_rad(&self) -> f64 {
+        self.angle_rad
+    }
+
+    pub fn velocity_rad_s(&self) -> f64 {
+        self.velocity_rad_s
+    }
+
+    pub fn max_speed_rad_s(&self) -> f64 {
+        self.config.max_speed_deg_s.to_radians()
+    }
+
+    /// Moves the joint at once (test set-up); ignored while stuck.
+    pub fn set_angle_rad(&mut self, angle_rad: f64) {
+        if self.stuck_at_rad.is_none() {
+            self.angle_rad = angle_rad.clamp(self.config.min_rad, self.config.max_rad);
+            self.velocity_rad_s = 0.0;
+        }
+    }
+
+    /// Jams the joint at `angle_rad` (`None` frees it).
+    pub fn set_stuck(&mut self, angle_rad: Option<f64>) {
+        self.stuck_at_rad = angle_rad;
+        if let Some(angle) = angle_rad {
+            self.angle_rad = angle;
+            self.velocity_rad_s = 0.0;
+        }
+    }
+
+    /// The joint angle this pulse commands, or `None` if the servo ignores it.
+    pub fn target_for_pulse_us(&self, pulse_us: f64) -> Option<f64> {
+        if !VALID_PULSE_US.contains(&pulse_us) {
+            return None;
+        }
+        let servo_deg = (pulse_us - self.config.neutral_us) / self.config.us_per_deg;
+        let angle = self.config.offset_rad + self.config.direction.sign() * servo_deg.to_radians();
+        Some(angle.clamp(self.config.min_rad, self.config.max_rad))
+    }
+
+    /// Advances by `dt_s` under `pulse_us` (`None`: limp, the joint holds where it is).
+    pub fn step(&mut self, dt_s: f64, pulse_us: Option<f64>) {
+        let target = pulse_us.and_then(|p| self.target_for_pulse_us(p));
+        let (Some(target), None) = (target, self.stuck_at_rad) else {
+            self.velocity_rad_s = 0.0;
+            return;
+        };
+        let lag = 1.0 - (-dt_s / self.config.time_constant_s).exp();
+        let max_step = self.max_speed_rad_s() * dt_s;
+        let step = ((target - self.angle_rad) * lag).clamp(-max_step, max_step);
+        self.angle_rad = (self.angle_rad + step).clamp(self.config.min_rad, self.config.max_rad);
+        self.velocity_rad_s = if dt_s > 0.0 { step / dt_s } else { 0.0 };
+    }
+
+    /// Whether this joint's limit switch is closed.
+    pub fn switch_pressed(&self) -> bool {
+        match self.config.switch_side {
+            SwitchSide::Above => self.angle_rad >= self.config.switch_rad,
+            SwitchSide::Below => self.angle_rad <= self.config.switch_rad,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reaches_the_commanded_angle_without_exceeding_the_slew_limit() {
+        let config = SimServoConfig::hip();
+        let mut servo = ServoModel::new(config.clone(), config.offset_rad);
+        let pulse = 1500.0 + 40.0 * config.us_per_deg; // +40°
+        let target = servo.target_for_pulse_us(pulse).expect("valid pulse");
+        let dt = 0.001;
+        let mut previous = servo.angle_rad();
+        for _ in 0..500 {
+            servo.step(dt, Some(pulse));
+            let speed = (servo.angle_rad() - previous).abs() / dt;
+            assert!(speed <= servo.max_speed_rad_s() + 1e-9, "{speed} rad/s");
+            previous = servo.angle_rad();
+        }
+        assert!((servo.angle_rad() - target).abs() < 1e-4);
+        // 40° at 461°/s takes at least 87 ms: after 50 ms it cannot be there yet.
+        let mut servo = ServoModel::new(config.clone(), config.offset_rad);
+        (0..50).for_each(|_| servo.step(dt, Some(pulse)));
+        assert!(servo.angle_rad() - config.offset_rad <= 461f64.to_radians() * 0.05 + 1e-9);
+    }
+
+    #[test]
+    fn limp_and_stuck_servos_hold_and_range_is_enforced() {
+        let config = SimServoConfig::knee();
+        let mut servo = ServoModel::new(config.clone(), 0.1);
+        servo.step(0.02, None);
+        assert_eq!(servo.angle_rad(), 0.1);
+        servo.step(0.02, Some(100.0));
+        assert_eq!(servo.angle_rad(), 0.1, "not a servo pulse");
+        servo.set_stuck(Some(0.3));
+        servo.step(0.02, Some(1500.0));
+        assert_eq!(servo.angle_rad(), 0.3);
+        servo.set_stuck(None);
+        (0..1000).for_each(|_| servo.step(0.001, Some(2500.0)));
+        assert!((servo.angle_rad() - config.max_rad).abs() < 1e-9);
+        assert!(
+            servo.switch_pressed(),
+            "the knee switch sits near the top stop"
+        );
+    }
+}

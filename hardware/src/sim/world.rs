@@ -1,0 +1,262 @@
+//! [`SimWorld`]: the simulated robot's chips and physics. It only moves when told to
+//! ([`SimWorld::advance`]), so equal seeds and equal call sequences give equal runs.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::ads1115::Ads1115Model;
+use super::bus::I2cLogEntry;
+use super::encoders::EncoderChainModel;
+use super::faults::{bit, BusFaults, Fault};
+use super::imu::{AkModel, MpuModel};
+use super::pca9685::Pca9685Model;
+use super::rng::NoiseRng;
+use super::servo::ServoModel;
+use crate::config::{HardwareConfig, SimImuConfig};
+use crate::readings::JOINT_COUNT;
+
+/// Physics runs in steps of at most this much, whatever `advance` is given.
+const MAX_SUBSTEP_S: f64 = 0.001;
+
+/// Where each chip answers on the simulated I2C bus (taken from the hardware config, as the
+/// address pins of the real board would be wired to match it).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Addresses {
+    pub pca: u8,
+    pub mpu: u8,
+    pub mag: u8,
+    pub adcs: [u8; 2],
+}
+
+/// The simulated robot.
+pub struct SimWorld {
+    time_s: f64,
+    pub(crate) pca: Pca9685Model,
+    pub(crate) servos: [ServoModel; JOINT_COUNT],
+    pub(crate) encoders: EncoderChainModel,
+    pub(crate) mpu: MpuModel,
+    pub(crate) ak: AkModel,
+    pub(crate) adcs: [Ads1115Model; 2],
+    pub(crate) addresses: Addresses,
+    pub(crate) faults: BusFaults,
+    pub(crate) log: Option<Vec<I2cLogEntry>>,
+    attitude: UnitQuaternion<f64>,
+    body_rate_rad_s: Vector3<f64>,
+    imu: SimImuConfig,
+    switch_v: [f64; 2],
+    rng: NoiseRng,
+}
+
+impl SimWorld {
+    /// A robot just powered up: chips at their reset values, servos limp at the initial pose.
+    pub fn new(config: &HardwareConfig) -> Self {
+        let sim = &config.sim;
+        let servos = core::array::from_fn(|joint| {
+            ServoModel::new(sim.servos[joint].clone(), sim.initial_joint_rad[joint])
+        });
+        let [roll, pitch, yaw] = sim.imu.attitude_rad;
+        SimWorld {
+            time_s: 0.0,
+            pca: Pca9685Model::new(sim.oscillator_hz),
+            servos,
+            encoders: EncoderChainModel::new(sim.encoder_offset_rad, sim.encoder_direction),
+            mpu: MpuModel::new(),
+            ak: AkModel::new(),
+            adcs: [Ads1115Model::new(), Ads1115Model::new()],
+            addresses: Addresses {
+                pca: config.servo_board.address,
+                mpu: config.imu.address,
+                mag: config.imu.magnetometer_address,
+                adcs: config.limit_switches.adc_addresses,
+            },
+            faults: BusFaults::default(),
+            log: None,
+            attitude: UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+            body_rate_rad_s: Vector3::zeros(),
+            imu: sim.imu.clone(),
+            switch_v: [sim.switch_released_v, sim.switch_pressed_v],
+            rng: NoiseRng::new(sim.seed),
+        }
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Steps the servos, the ADC and magnetometer timers and the body by `dt_s`, then latches a
+    /// new IMU sample. Non-positive or non-finite steps do nothing.
+    pub fn advance(&mut self, dt_s: f64) {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return;
+        }
+        let steps = (dt_s / MAX_SUBSTEP_S).ceil().max(1.0);
+        let step_s = dt_s / steps;
+        for _ in 0..steps as usize {
+            self.substep(step_s);
+        }
+        self.sample_imu();
+    }
+
+    fn substep(&mut self, dt_s: f64) {
+        for (channel, servo) in self.servos.iter_mut().enumerate() {
+            servo.step(dt_s, self.pca.pulse_us(channel));
+        }
+        let turn = UnitQuaternion::from_scaled_axis(self.body_rate_rad_s * dt_s);
+        self.attitude *= turn;
+        for index in 0..2 {
+            let inputs = core::array::from_fn(|input| self.switch_voltage(4 * index + input));
+            self.adcs[index].advance(dt_s, inputs);
+        }
+        if self.ak.measuring() {
+            let field = self.field_ak_frame();
+            self.ak.advance(dt_s, field);
+        }
+        self.time_s += dt_s;
+    }
+
+    /// Latches accel, gyro and temperature (with bias and noise) into the MPU, if it is awake.
+    pub(crate) fn sample_imu(&mut self) {
+        let gravity = Vector3::new(0.0, 0.0, self.imu.gravity_mps2);
+        let specific_force = self.attitude.inverse_transform_vector(&gravity);
+        let accel_noise = self.rng.gaussian3(self.imu.accel_noise_mps2);
+        let gyro_noise = self.rng.gaussian3(self.imu.gyro_noise_rad_s);
+        let accel = core::array::from_fn(|i| {
+            specific_force[i] + self.imu.accel_bias_mps2[i] + accel_noise[i]
+        });
+        let gyro = core::array::from_fn(|i| {
+            self.body_rate_rad_s[i] + self.imu.gyro_bias_rad_s[i] + gyro_noise[i]
+        });
+        self.mpu.set_sample(accel, gyro, self.imu.temperature_c);
+    }
+
+    /// The field in the AK8975's axes (the body's y, x, -z), with noise.
+    fn field_ak_frame(&mut self) -> [f64; 3] {
+        let body = self
+            .attitude
+            .inverse_transform_vector(&Vector3::from(self.imu.mag_field_ut));
+        let noise = self.rng.gaussian3(self.imu.mag_noise_ut);
+        [body.y + noise[0], body.x + noise[1], -body.z + noise[2]]
+    }
+
+    fn switch_voltage(&self, joint: usize) -> f64 {
+        let pressed = self.servos[joint].switch_pressed();
+        self.switch_v[usize::from(pressed)]
+    }
+
+    /// The true joint angles.
+    pub fn joint_angles_rad(&self) -> [f64; JOINT_COUNT] {
+        core::array::from_fn(|joint| self.servos[joint].angle_rad())
+    }
+
+    pub fn joint_velocity_rad_s(&self, joint: usize) -> f64 {
+        self.servos[joint].velocity_rad_s()
+    }
+
+    /// Moves a joint at once (test set-up); a stuck joint stays where it is.
+    pub fn set_joint_angle_rad(&mut self, joint: usize, angle_rad: f64) {
+        if let Some(servo) = self.servos.get_mut(joint) {
+            servo.set_angle_rad(angle_rad);
+        }
+    }
+
+    /// Whether a joint's limit switch is closed right now.
+    pub fn limit_pressed(&self, joint: usize) -> bool {
+        self.servos[joint].switch_pressed()
+    }
+
+    /// The pulse the PCA9685 currently sends on `channel`, in µs (by its true oscillator).
+    pub fn pulse_us(&self, channel: usize) -> Option<f64> {
+        self.pca.pulse_us(channel)
+    }
+
+    /// The joint angle the servo on `channel` is being commanded to, if it receives pulses.
+    pub fn commanded_angle_rad(&self, channel: usize) -> Option<f64> {
+        let pulse = self.pca.pulse_us(channel)?;
+        self.servos.get(channel)?.target_for_pulse_us(pulse)
+    }
+
+    pub fn pca(&self) -> &Pca9685Model {
+        &self.pca
+    }
+
+    pub fn mpu(&self) -> &MpuModel {
+        &self.mpu
+    }
+
+    /// The encoder count joint `joint` would report now.
+    pub fn encoder_counts(&self, joint: usize) -> u16 {
+        self.encoders
+            .counts_for(joint, self.servos[joint].angle_rad())
+    }
+
+    /// Sets the body's attitude (roll, pitch, yaw in radians).
+    pub fn set_attitude_rad(&mut self, roll: f64, pitch: f64, yaw: f64) {
+        self.attitude = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+    }
+
+    /// The body's attitude (roll, pitch, yaw).
+    pub fn attitude_rad(&self) -> [f64; 3] {
+        let (roll, pitch, yaw) = self.attitude.euler_angles();
+        [roll, pitch, yaw]
+    }
+
+    /// Spins the body at a constant body-frame rate (the gyro reports it).
+    pub fn set_body_rate_rad_s(&mut self, rate_rad_s: [f64; 3]) {
+        self.body_rate_rad_s = Vector3::from(rate_rad_s);
+    }
+
+    /// Injects a fault; see [`Fault`] for the reactions.
+    pub fn inject(&mut self, fault: Fault) {
+        tracing::info!(?fault, "simulated fault injected");
+        self.set_fault(fault, true);
+    }
+
+    /// Removes a fault (for `StuckJoint` the angle is ignored: the joint is freed).
+    pub fn clear(&mut self, fault: Fault) {
+        tracing::info!(?fault, "simulated fault cleared");
+        self.set_fault(fault, false);
+    }
+
+    /// Removes every fault.
+    pub fn clear_all_faults(&mut self) {
+        self.faults = BusFaults::default();
+        self.encoders.parity_fault = [false; JOINT_COUNT];
+        self.encoders.status_override = [None; JOINT_COUNT];
+        self.servos.iter_mut().for_each(|s| s.set_stuck(None));
+    }
+
+    fn set_fault(&mut self, fault: Fault, on: bool) {
+        let set = |mask: &mut u128, address: u8| {
+            if on {
+                *mask |= bit(address)
+            } else {
+                *mask &= !bit(address)
+            }
+        };
+        match fault {
+            Fault::I2cNack { address } => set(&mut self.faults.nack, address),
+            Fault::I2cTimeout { address } => set(&mut self.faults.timeout, address),
+            Fault::SpiFailure => self.faults.spi_failure = on,
+            Fault::ImuLoss => self.faults.imu_lost = on,
+            Fault::EncoderParity { joint } if joint < JOINT_COUNT => {
+                self.encoders.parity_fault[joint] = on;
+            }
+            Fault::EncoderStatus { joint, status_bits } if joint < JOINT_COUNT => {
+                self.encoders.status_override[joint] = on.then_some(status_bits);
+            }
+            Fault::StuckJoint { joint, angle_rad } if joint < JOINT_COUNT => {
+                self.servos[joint].set_stuck(on.then_some(angle_rad));
+            }
+            _ => tracing::warn!(?fault, "fault names a joint that does not exist; ignored"),
+        }
+    }
+
+    /// Starts (or stops) recording every I2C transaction; starting clears the old record.
+    pub fn set_i2c_log(&mut self, enabled: bool) {
+        self.log = enabled.then(Vec::new);
+    }
+
+    /// Takes the transactions recorded so far (the record keeps running).
+    pub fn take_i2c_log(&mut self) -> Vec<I2cLogEntry> {
+        self.log.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+}
