@@ -17,13 +17,20 @@ pub struct ServoModel {
 
 impl ServoModel {
     pub fn new(config: SimServoConfig, initial_rad: f64) -> Self {
-        let angle_rad = initial_rad.clamp(config.min_rad, config.max_rad);
-        ServoModel {
+        let mut servo = ServoModel {
             config,
-            angle_rad,
+            angle_rad: 0.0,
             velocity_rad_s: 0.0,
             stuck_at_rad: None,
-        }
+        };
+        servo.angle_rad = servo.within_range(initial_rad);
+        servo
+    }
+
+    /// Clamps to the mechanical range (without `f64::clamp`, which panics on a reversed range
+    /// from an unvalidated config).
+    fn within_range(&self, angle_rad: f64) -> f64 {
+        angle_rad.max(self.config.min_rad).min(self.config.max_rad)
     }
 
     pub fn angle_rad(&self) -> f64 {
@@ -41,7 +48,7 @@ impl ServoModel {
     /// Moves the joint at once (test set-up); ignored while stuck.
     pub fn set_angle_rad(&mut self, angle_rad: f64) {
         if self.stuck_at_rad.is_none() {
-            self.angle_rad = angle_rad.clamp(self.config.min_rad, self.config.max_rad);
+            self.angle_rad = self.within_range(angle_rad);
             self.velocity_rad_s = 0.0;
         }
     }
@@ -62,7 +69,7 @@ impl ServoModel {
         }
         let servo_deg = (pulse_us - self.config.neutral_us) / self.config.us_per_deg;
         let angle = self.config.offset_rad + self.config.direction.sign() * servo_deg.to_radians();
-        Some(angle.clamp(self.config.min_rad, self.config.max_rad))
+        Some(self.within_range(angle))
     }
 
     /// Advances by `dt_s` under `pulse_us` (`None`: limp, the joint holds where it is).
@@ -74,8 +81,10 @@ impl ServoModel {
         };
         let lag = 1.0 - (-dt_s / self.config.time_constant_s).exp();
         let max_step = self.max_speed_rad_s() * dt_s;
-        let step = ((target - self.angle_rad) * lag).clamp(-max_step, max_step);
-        self.angle_rad = (self.angle_rad + step).clamp(self.config.min_rad, self.config.max_rad);
+        let step = ((target - self.angle_rad) * lag)
+            .max(-max_step)
+            .min(max_step);
+        self.angle_rad = self.within_range(self.angle_rad + step);
         self.velocity_rad_s = if dt_s > 0.0 { step / dt_s } else { 0.0 };
     }
 

@@ -147,8 +147,11 @@ impl SimWorld {
         core::array::from_fn(|joint| self.servos[joint].angle_rad())
     }
 
+    /// A joint's current speed (0 for an unknown joint).
     pub fn joint_velocity_rad_s(&self, joint: usize) -> f64 {
-        self.servos[joint].velocity_rad_s()
+        self.servos
+            .get(joint)
+            .map_or(0.0, ServoModel::velocity_rad_s)
     }
 
     /// Moves a joint at once (test set-up); a stuck joint stays where it is.
@@ -160,7 +163,9 @@ impl SimWorld {
 
     /// Whether a joint's limit switch is closed right now.
     pub fn limit_pressed(&self, joint: usize) -> bool {
-        self.servos[joint].switch_pressed()
+        self.servos
+            .get(joint)
+            .is_some_and(ServoModel::switch_pressed)
     }
 
     /// The pulse the PCA9685 currently sends on `channel`, in µs (by its true oscillator).
