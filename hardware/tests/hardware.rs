@@ -671,3 +671,57 @@ fn backends_are_chosen_by_name_and_pi_fails_clearly_without_devices() {
         assert!(message.contains("/dev/i2c-1"), "{message}");
     }
 }
+
+#[test]
+fn a_tick_is_a_bounded_number_of_i2c_transactions() {
+    let config = HardwareConfig::default();
+    let mut hw = logged_sim(&config);
+    let counts = pose_counts(&hw, &config, &standing(&config));
+    let mut out = SensorReadings::default();
+    run_ticks(&mut hw, &counts, 5, &mut out);
+    log(&hw);
+    let mut most = 0;
+    for _ in 0..20 {
+        run_ticks(&mut hw, &counts, 1, &mut out);
+        let entries = log(&hw);
+        assert_eq!(
+            writes_to(&entries, 0x40).len(),
+            1,
+            "one servo write per tick"
+        );
+        most = most.max(entries.len());
+    }
+    // Servo write 1, MPU burst 1, magnetometer at most 3, each ADS1115 at most 4.
+    assert!(most <= 13, "{most} transactions in one tick");
+}
+
+#[test]
+fn the_robot_starts_without_an_imu_and_picks_it_up_later() {
+    let config = HardwareConfig::default();
+    let mut world = SimWorld::new(&config);
+    world.inject(Fault::ImuLoss);
+    let mut hw = SimHardware::with_world(world, &config).expect("starts without the IMU");
+    let mut out = SensorReadings::default();
+    let report = hw.read_sensors(TICK_S, &mut out);
+    assert!(report.imu.is_some() && !out.imu.valid);
+    assert!(out.joints.iter().all(|j| j.valid));
+    hw.clear(Fault::ImuLoss);
+    let report = hw.read_sensors(TICK_S, &mut out);
+    assert_eq!(report.imu, None);
+    assert!(out.imu.valid);
+}
+
+#[test]
+fn the_robot_does_not_start_without_its_servo_board() {
+    let config = HardwareConfig::default();
+    let mut world = SimWorld::new(&config);
+    world.inject(Fault::I2cNack { address: 0x40 });
+    let error = SimHardware::with_world(world, &config)
+        .err()
+        .expect("no servo board, no robot");
+    let message = error.to_string();
+    assert!(
+        message.contains("servo board") && message.contains("0x40"),
+        "{message}"
+    );
+}
