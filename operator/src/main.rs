@@ -1,1 +1,5 @@
-fn main() { println!("stoch-operator: not yet implemented (see issue 5)"); }
+//! The `stoch-operator` binary; everything is in the library (`stoch_operator::cli`).
+
+fn main() -> std::process::ExitCode {
+    stoch_operator::cli::main()
+}

@@ -1,0 +1,298 @@
+//! Command-line flags: parsed by clap, then resolved into each subcommand's options.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{anyhow, Result};
+use clap::{Args, Parser, Subcommand};
+
+use crate::link::FindError;
+use crate::record::{record, RecordOptions};
+use crate::send::{send, SendOptions, Setting};
+use crate::session::{SessionMode, SessionOptions};
+use crate::tui::{run_dashboard, DashboardOptions};
+use crate::watch::{watch, WatchOptions};
+
+/// Drive and watch a Stoch quadruped over Zenoh. Without a subcommand, opens the dashboard.
+#[derive(Debug, Parser)]
+#[command(name = "stoch-operator", version)]
+pub struct Cli {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(subcommand)]
+    pub command: Option<Cmd>,
+}
+
+/// Options every subcommand takes.
+#[derive(Debug, Clone, Args)]
+pub struct CommonArgs {
+    /// Zenoh endpoint to connect to (repeatable) [default: tcp/127.0.0.1:7447]
+    #[arg(long, value_name = "EP", global = true)]
+    pub connect: Vec<String>,
+    /// Zenoh endpoint to listen on (repeatable)
+    #[arg(long, value_name = "EP", global = true)]
+    pub listen: Vec<String>,
+    /// Zenoh session mode [default: peer]
+    #[arg(long, value_enum, global = true)]
+    pub mode: Option<SessionMode>,
+    /// Zenoh configuration file (JSON5), loaded first; the flags override it
+    #[arg(long, value_name = "FILE", global = true)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Robot id [default: the only robot found]
+    #[arg(long, value_name = "ID", global = true)]
+    pub robot: Option<String>,
+    /// Operator id for the heartbeat and presence token [default: the hostname]
+    #[arg(long, value_name = "ID", global = true)]
+    pub operator: Option<String>,
+    /// Zenoh user name (user-password authentication)
+    #[arg(long, value_name = "NAME", env = "STOCH_USER", global = true)]
+    pub user: Option<String>,
+    /// Zenoh password (prefer the environment variable to the command line)
+    #[arg(long, env = "STOCH_PASSWORD", hide_env_values = true, global = true)]
+    pub password: Option<String>,
+    /// More log output (-v info, -vv debug)
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Log to this file (the dashboard logs to a file in the temporary directory by default)
+    #[arg(long, value_name = "FILE", global = true)]
+    pub log_file: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Cmd {
+    /// The terminal dashboard with keyboard control (the default)
+    Dashboard {
+        /// Heartbeat rate, 10 to 20 Hz
+        #[arg(long, value_name = "HZ", default_value_t = 10.0)]
+        heartbeat_hz: f64,
+    },
+    /// Publish one setpoint and wait until the robot's status shows it in force
+    Send {
+        /// The setting to change
+        #[arg(value_enum)]
+        setting: Setting,
+        /// The value: a gait or mode name, or a number (Hz for frequency, m for height)
+        #[arg(allow_negative_numbers = true)]
+        value: String,
+        /// Seconds to wait for the robot, and again for the confirmation
+        #[arg(long, value_name = "S", default_value_t = 3.0)]
+        timeout: f64,
+        /// Send even what fails the local range and name checks (the robot then rejects it)
+        #[arg(long)]
+        no_local_check: bool,
+    },
+    /// Print decoded telemetry, status and events, one line per message
+    Watch {
+        /// One JSON object a line: {"key", "topic", "message"}
+        #[arg(long)]
+        json: bool,
+        /// Topics: joints, cpg, imu, limits, loop, telemetry, status, events [default: all]
+        topics: Vec<String>,
+        /// Seconds to wait for a robot when --robot is not given
+        #[arg(long, value_name = "S", default_value_t = 3.0)]
+        timeout: f64,
+        /// Stop after this many messages
+        #[arg(long, value_name = "N")]
+        count: Option<u64>,
+        /// Stop after this many seconds
+        #[arg(long, value_name = "S")]
+        seconds: Option<f64>,
+    },
+    /// Record telemetry, status and events to an MCAP file (opens in Foxglove)
+    Record {
+        /// Output file, e.g. run.mcap
+        #[arg(long, value_name = "FILE.mcap")]
+        out: PathBuf,
+        /// Stop after this many seconds [default: at Ctrl-C]
+        #[arg(long, value_name = "N")]
+        seconds: Option<f64>,
+        /// Seconds to wait for a robot when --robot is not given
+        #[arg(long, value_name = "S", default_value_t = 3.0)]
+        timeout: f64,
+    },
+}
+
+/// A non-negative, finite number of seconds, or an error naming the flag.
+pub fn seconds(flag: &str, s: f64) -> Result<Duration> {
+    Duration::try_from_secs_f64(s)
+        .map_err(|_| anyhow!("{flag}: {s} is not a valid number of seconds"))
+}
+
+impl CommonArgs {
+    pub fn session(&self) -> SessionOptions {
+        SessionOptions {
+            mode: self.mode,
+            connect: self.connect.clone(),
+            listen: self.listen.clone(),
+            config_file: self.zenoh_config.clone(),
+            user: self.user.clone(),
+            password: self.password.clone(),
+            gossip: true,
+        }
+    }
+
+    /// `--robot`, checked against the id rule.
+    pub fn robot(&self) -> Result<Option<String>> {
+        if let Some(r) = &self.robot {
+            stoch_protocol::validate_robot_id(r).map_err(|e| anyhow!("--robot: {e}"))?;
+        }
+        Ok(self.robot.clone())
+    }
+}
+
+fn init_logging(common: &CommonArgs, dashboard: bool) -> Result<()> {
+    use tracing::level_filters::LevelFilter;
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::util::SubscriberInitExt;
+    // Zenoh's own warnings (e.g. about scouting) mean little to an operator: only with -v.
+    let (ours, zenoh) = match common.verbose {
+        0 => (LevelFilter::WARN, LevelFilter::ERROR),
+        1 => (LevelFilter::INFO, LevelFilter::WARN),
+        _ => (LevelFilter::DEBUG, LevelFilter::DEBUG),
+    };
+    let filter = tracing_subscriber::filter::Targets::new()
+        .with_default(ours)
+        .with_target("zenoh", zenoh)
+        .with_target("zenoh_transport", zenoh)
+        .with_target("zenoh_link_tcp", zenoh);
+    let default_file = std::env::temp_dir().join("stoch-operator.log");
+    let file: Option<&Path> = match (&common.log_file, dashboard) {
+        (Some(f), _) => Some(f),
+        (None, true) => Some(&default_file),
+        (None, false) => None,
+    };
+    let registry = tracing_subscriber::registry().with(filter);
+    match file {
+        Some(path) => {
+            let f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .map_err(|e| anyhow!("--log-file: could not open {}: {e}", path.display()))?;
+            let layer = tracing_subscriber::fmt::layer()
+                .with_ansi(false)
+                .with_writer(std::sync::Mutex::new(f));
+            registry.with(layer).init();
+        }
+        None => registry
+            .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr))
+            .init(),
+    }
+    Ok(())
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| anyhow!("could not start the async runtime: {e}"))
+}
+
+/// Exit code 2 when no robot answered, 1 for anything else.
+fn code_of(e: &anyhow::Error) -> u8 {
+    match e.downcast_ref::<FindError>() {
+        Some(FindError::NoRobot(_) | FindError::NotFound { .. }) => 2,
+        _ => 1,
+    }
+}
+
+/// Runs a parsed command line; returns the process exit code.
+pub fn run(cli: Cli) -> ExitCode {
+    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard { .. }));
+    if let Err(e) = init_logging(&cli.common, dashboard) {
+        eprintln!("error: {e:#}");
+        return ExitCode::from(1);
+    }
+    match dispatch(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(code_of(&e))
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<u8> {
+    let common = cli.common;
+    let session = common.session();
+    let robot = common.robot()?;
+    match cli.command.unwrap_or(Cmd::Dashboard { heartbeat_hz: 10.0 }) {
+        Cmd::Dashboard { heartbeat_hz } => {
+            let mut options = DashboardOptions::new(session);
+            options.robot = robot;
+            options.heartbeat_hz = heartbeat_hz;
+            if let Some(op) = common.operator {
+                options.operator = op;
+            }
+            run_dashboard(options)?;
+            Ok(0)
+        }
+        Cmd::Send {
+            setting,
+            value,
+            timeout,
+            no_local_check,
+        } => {
+            let options = SendOptions {
+                session,
+                robot,
+                setting,
+                value,
+                timeout: seconds("--timeout", timeout)?,
+                local_check: !no_local_check,
+            };
+            match runtime()?.block_on(send(&options)) {
+                Ok(line) => {
+                    println!("{line}");
+                    Ok(0)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    Ok(e.exit_code())
+                }
+            }
+        }
+        Cmd::Watch {
+            json,
+            topics,
+            timeout,
+            count,
+            seconds: secs,
+        } => {
+            let options = WatchOptions {
+                session,
+                robot,
+                json,
+                topics,
+                timeout: seconds("--timeout", timeout)?,
+                count,
+                duration: secs.map(|s| seconds("--seconds", s)).transpose()?,
+            };
+            let mut out = std::io::stdout();
+            runtime()?.block_on(watch(&options, &mut out))?;
+            Ok(0)
+        }
+        Cmd::Record {
+            out,
+            seconds: secs,
+            timeout,
+        } => {
+            let options = RecordOptions {
+                session,
+                robot,
+                out,
+                duration: secs.map(|s| seconds("--seconds", s)).transpose()?,
+                timeout: seconds("--timeout", timeout)?,
+                progress: true,
+            };
+            runtime()?.block_on(record(&options))?;
+            Ok(0)
+        }
+    }
+}
+
+/// Parses `std::env::args` and runs.
+pub fn main() -> ExitCode {
+    run(Cli::parse())
+}

@@ -1,0 +1,44 @@
+//! `stoch-operator`: the ratatui dashboard ([`tui`]), the headless subcommands ([`send`],
+//! [`watch`], [`record`]) and what they share: the zenoh session ([`session`]) and the wire
+//! helpers ([`link`]). Keys, payloads and codecs all come from `stoch-protocol`.
+//!
+//! The `demo` subcommand starts a simulated robot in-process and then calls
+//! [`tui::run_dashboard`] (or [`tui::dashboard`] from async code) with
+//! [`session::SessionOptions::loopback`].
+
+pub mod cli;
+pub mod link;
+pub mod record;
+pub mod schemas;
+pub mod send;
+pub mod session;
+pub mod tui;
+pub mod watch;
+
+pub use session::SessionOptions;
+pub use tui::{dashboard, run_dashboard, DashboardOptions};
+
+use stoch_protocol::{EventKind, Watchdog};
+
+/// The wire name of a watchdog state, e.g. `operator-lost-stand`.
+pub fn watchdog_name(w: Watchdog) -> &'static str {
+    match w {
+        Watchdog::Ok => "ok",
+        Watchdog::NoOperator => "no-operator",
+        Watchdog::OperatorLostStand => "operator-lost-stand",
+        Watchdog::OperatorLostSit => "operator-lost-sit",
+    }
+}
+
+/// The wire name of an event kind, e.g. `fault-cleared`.
+pub fn event_kind_name(k: EventKind) -> &'static str {
+    match k {
+        EventKind::Rejected => "rejected",
+        EventKind::Fault => "fault",
+        EventKind::FaultCleared => "fault-cleared",
+        EventKind::Mode => "mode",
+        EventKind::Watchdog => "watchdog",
+        EventKind::Operator => "operator",
+        EventKind::Notice => "notice",
+    }
+}

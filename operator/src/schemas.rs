@@ -1,0 +1,219 @@
+//! JSON schemas of the telemetry, status and events payloads (the protocol's JSON shapes), for
+//! MCAP channels that Foxglove can open. A test checks them against the protocol's own JSON.
+
+use serde_json::{json, Map, Value};
+use stoch_protocol::{Schema, TelemetryKind};
+
+fn num(desc: &str) -> Value {
+    json!({"type": "number", "description": desc})
+}
+
+fn int(desc: &str) -> Value {
+    json!({"type": "integer", "minimum": 0, "description": desc})
+}
+
+fn boolean(desc: &str) -> Value {
+    json!({"type": "boolean", "description": desc})
+}
+
+fn string(desc: &str) -> Value {
+    json!({"type": "string", "description": desc})
+}
+
+fn nullable_string(desc: &str) -> Value {
+    json!({"type": ["string", "null"], "description": desc})
+}
+
+fn array(len: usize, items: Value, desc: &str) -> Value {
+    json!({"type": "array", "minItems": len, "maxItems": len, "items": items, "description": desc})
+}
+
+fn legs(desc: &str) -> Value {
+    array(
+        4,
+        json!({"type": "number"}),
+        &format!("{desc}; legs FL, FR, HL, HR"),
+    )
+}
+
+fn leg_flags(desc: &str) -> Value {
+    array(
+        4,
+        json!({"type": "boolean"}),
+        &format!("{desc}; legs FL, FR, HL, HR"),
+    )
+}
+
+const JOINTS: &str = "joints FL hip, FL knee, FR hip, FR knee, HL hip, HL knee, HR hip, HR knee";
+
+fn object(title: &str, fields: Vec<(&str, Value)>) -> Value {
+    let required: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
+    let properties: Map<String, Value> = fields
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+    json!({
+        "$schema": "http://json-schema.org/draft-07/schema#",
+        "title": title,
+        "type": "object",
+        "properties": properties,
+        "required": required,
+    })
+}
+
+fn stamped(title: &str, mut fields: Vec<(&str, Value)>) -> Value {
+    let mut all = vec![
+        ("tick", int("control-loop tick the message was produced at")),
+        ("stamp_ns", int("robot monotonic clock, ns")),
+    ];
+    all.append(&mut fields);
+    object(title, all)
+}
+
+/// The JSON schema of a payload schema (telemetry, status, events); `None` for others.
+pub fn json_schema(schema: Schema) -> Option<Value> {
+    let v = match schema {
+        Schema::Telemetry(TelemetryKind::Joints) => {
+            let joint = object(
+                "joint",
+                vec![
+                    ("target_rad", num("what the control law asked for, rad")),
+                    ("commanded_rad", num("what was sent after limits, rad")),
+                    ("measured_rad", num("encoder reading, rad")),
+                    ("pulse_us", num("servo pulse width, us")),
+                    ("limited", boolean("a limit clipped the target this tick")),
+                ],
+            );
+            stamped(
+                "stoch/v1/telemetry/joints",
+                vec![("joints", array(8, joint, JOINTS))],
+            )
+        }
+        Schema::Telemetry(TelemetryKind::Cpg) => stamped(
+            "stoch/v1/telemetry/cpg",
+            vec![
+                ("gait", string("gait the offsets converge to")),
+                ("omega_rad_s", num("omega, rad/s")),
+                ("omega_desired_rad_s", num("omega_d = 2 pi f, rad/s")),
+                ("amplitude", num("stride amplitude in force, -1 to 1")),
+                ("phase_rad", legs("phase phi_i, rad, in [0, 2 pi)")),
+                ("offset_rad", legs("filtered phase offsets Phi_i, rad")),
+                ("turn_alpha", legs("turning stride scale alpha_t")),
+                ("foot_x_m", legs("foot x after filter and reach clamp, m")),
+                ("foot_y_m", legs("foot y after filter and reach clamp, m")),
+                ("foot_target_x_m", legs("desired foot x, m")),
+                ("foot_target_y_m", legs("desired foot y, m")),
+                ("reach_clamped", leg_flags("foot pulled back inside reach")),
+                (
+                    "speed_scaled",
+                    leg_flags("foot slowed for the servo speed limit"),
+                ),
+            ],
+        ),
+        Schema::Telemetry(TelemetryKind::Imu) => {
+            let xyz = |d: &str| array(3, json!({"type": "number"}), &format!("{d}; x, y, z"));
+            stamped(
+                "stoch/v1/telemetry/imu",
+                vec![
+                    ("accel_m_s2", xyz("acceleration, m/s^2")),
+                    ("gyro_rad_s", xyz("angular rate, rad/s")),
+                    ("mag_ut", xyz("magnetic field, uT")),
+                    ("roll_rad", num("roll, rad")),
+                    ("pitch_rad", num("pitch, rad")),
+                    ("yaw_rad", num("yaw, rad")),
+                    ("valid", boolean("false when the IMU could not be read")),
+                ],
+            )
+        }
+        Schema::Telemetry(TelemetryKind::Limits) => stamped(
+            "stoch/v1/telemetry/limits",
+            vec![
+                (
+                    "pressed",
+                    array(
+                        8,
+                        json!({"type": "boolean"}),
+                        &format!("switch pressed; {JOINTS}"),
+                    ),
+                ),
+                (
+                    "voltage_v",
+                    array(
+                        8,
+                        json!({"type": "number"}),
+                        &format!("ADC voltage, V; {JOINTS}"),
+                    ),
+                ),
+            ],
+        ),
+        Schema::Telemetry(TelemetryKind::Loop) => {
+            let us = |d: &str| num(&format!("{d}, us"));
+            stamped(
+                "stoch/v1/telemetry/loop",
+                vec![
+                    ("rate_hz", num("configured loop rate, Hz")),
+                    ("lateness_p50_us", us("wake-up lateness p50")),
+                    ("lateness_p99_us", us("wake-up lateness p99")),
+                    ("lateness_max_us", us("wake-up lateness max")),
+                    ("compute_p50_us", us("tick compute time p50")),
+                    ("compute_p99_us", us("tick compute time p99")),
+                    ("compute_max_us", us("tick compute time max")),
+                    ("ticks", int("ticks run since start")),
+                    ("overruns", int("ticks that ended after the next deadline")),
+                    ("missed_ticks", int("deadlines skipped")),
+                    ("i2c_errors", int("I2C errors (retried)")),
+                    ("spi_errors", int("SPI errors (retried)")),
+                    (
+                        "telemetry_drops",
+                        int("frames dropped, telemetry ring full"),
+                    ),
+                ],
+            )
+        }
+        Schema::Status => stamped(
+            "stoch/v1/status",
+            vec![
+                ("mode", string("relax, stand, walk, sit or estop")),
+                (
+                    "estop_latched",
+                    boolean("reset is needed before moving again"),
+                ),
+                ("gait", string("gait in force")),
+                ("frequency_hz", num("stride frequency in force, Hz")),
+                ("amplitude", num("stride amplitude in force")),
+                ("turn", num("turn in force, -1 right to 1 left")),
+                ("height_m", num("standing hip height in force, m")),
+                (
+                    "faults",
+                    json!({"type": "array", "items": {"type": "string"}, "description": "active faults"}),
+                ),
+                (
+                    "watchdog",
+                    string("ok, no-operator, operator-lost-stand or operator-lost-sit"),
+                ),
+                (
+                    "active_operator",
+                    nullable_string("operator the watchdog follows"),
+                ),
+                ("rejected_commands", int("commands rejected since start")),
+                ("accepted_commands", int("commands accepted since start")),
+            ],
+        ),
+        Schema::Events => stamped(
+            "stoch/v1/events",
+            vec![
+                (
+                    "kind",
+                    string("rejected, fault, fault-cleared, mode, watchdog, operator or notice"),
+                ),
+                ("message", string("one sentence")),
+                (
+                    "key",
+                    nullable_string("for rejections: the command key suffix"),
+                ),
+            ],
+        ),
+        Schema::Command(_) | Schema::Info => return None,
+    };
+    Some(v)
+}

@@ -1,0 +1,259 @@
+//! `stoch-operator send`: publish one setpoint, then wait until the robot's status shows it in
+//! force (exit 0), or the robot rejects it (exit 1), or no robot answers (exit 2).
+
+use std::time::Duration;
+
+use stoch_protocol::{
+    Command, CommandKind, EventKind, Gait, Keys, Message, Mode, RobotMode, Status,
+};
+use tokio::sync::mpsc;
+use tokio::time::Instant;
+
+use crate::link::{find_robot, publish, subscribe_keys, FindError};
+use crate::session::{zerr, SessionOptions};
+
+/// The setting `send` changes: one command key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Setting {
+    Gait,
+    Frequency,
+    Amplitude,
+    Turn,
+    Height,
+    Mode,
+}
+
+impl Setting {
+    pub fn kind(self) -> CommandKind {
+        match self {
+            Setting::Gait => CommandKind::Gait,
+            Setting::Frequency => CommandKind::Frequency,
+            Setting::Amplitude => CommandKind::Amplitude,
+            Setting::Turn => CommandKind::Turn,
+            Setting::Height => CommandKind::Height,
+            Setting::Mode => CommandKind::Mode,
+        }
+    }
+}
+
+/// What `send` publishes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Request {
+    /// A typed command, postcard-encoded.
+    Command(Command),
+    /// With `--no-local-check`, a value that does not even parse goes as `text/plain`, so the
+    /// robot can say what is wrong with it.
+    Raw { kind: CommandKind, text: String },
+}
+
+impl Request {
+    pub fn kind(&self) -> CommandKind {
+        match self {
+            Request::Command(c) => c.kind(),
+            Request::Raw { kind, .. } => *kind,
+        }
+    }
+}
+
+/// Parses and (unless `local_check` is false) validates the value, as the robot would.
+pub fn parse_request(setting: Setting, value: &str, local_check: bool) -> Result<Request, String> {
+    let kind = setting.kind();
+    let value = value.trim();
+    let parsed: Result<Command, String> = match setting {
+        Setting::Gait => value
+            .parse::<Gait>()
+            .map(Command::Gait)
+            .map_err(|e| e.to_string()),
+        Setting::Mode => value
+            .parse::<Mode>()
+            .map(Command::Mode)
+            .map_err(|e| e.to_string()),
+        _ => value
+            .parse::<f64>()
+            .map(|v| match setting {
+                Setting::Frequency => Command::Frequency(v),
+                Setting::Amplitude => Command::Amplitude(v),
+                Setting::Turn => Command::Turn(v),
+                _ => Command::Height(v),
+            })
+            .map_err(|_| format!("{value:?} is not a number")),
+    };
+    match parsed {
+        Ok(command) if local_check => match command.validate() {
+            Ok(()) => Ok(Request::Command(command)),
+            Err(e) => Err(e.to_string()),
+        },
+        Ok(command) => Ok(Request::Command(command)),
+        Err(e) if local_check => Err(format!("{}: {e}", kind.suffix())),
+        Err(_) => Ok(Request::Raw {
+            kind,
+            text: value.to_string(),
+        }),
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6
+}
+
+/// Whether `status` shows `command` in force. `sit` ends in `relax`, so both count; `reset`
+/// is in force once the e-stop is no longer latched.
+pub fn in_force(command: &Command, status: &Status) -> bool {
+    match *command {
+        Command::Gait(g) => status.gait == g,
+        Command::Frequency(v) => close(status.frequency_hz, v),
+        Command::Amplitude(v) => close(status.amplitude, v),
+        Command::Turn(v) => close(status.turn, v),
+        Command::Height(v) => close(status.height_m, v),
+        Command::Mode(Mode::Reset) => !status.estop_latched,
+        Command::Mode(Mode::Sit) => matches!(status.mode, RobotMode::Sit | RobotMode::Relax),
+        Command::Mode(m) => RobotMode::from_mode(m) == Some(status.mode),
+        Command::Heartbeat(_) => true,
+    }
+}
+
+/// One line about the setpoints and mode in force.
+pub fn describe_status(s: &Status) -> String {
+    format!(
+        "mode {}{}, gait {}, {:.2} Hz, amplitude {:.2}, turn {:.2}, height {:.3} m",
+        s.mode,
+        if s.estop_latched { " (latched)" } else { "" },
+        s.gait,
+        s.frequency_hz,
+        s.amplitude,
+        s.turn,
+        s.height_m
+    )
+}
+
+/// How `send` failed; [`SendError::exit_code`] is the process exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum SendError {
+    /// Caught locally, before anything was sent.
+    #[error("{0}")]
+    Invalid(String),
+    #[error("robot {robot} rejected the command: {message}")]
+    Rejected { robot: String, message: String },
+    #[error(transparent)]
+    Find(#[from] FindError),
+    #[error("no robot answered within {secs} s: robot {robot} is present but sent no status")]
+    NoStatus { robot: String, secs: f64 },
+    #[error("robot {robot} did not put {what} in force within {secs} s; its status shows {shown}")]
+    NotInForce {
+        robot: String,
+        what: String,
+        secs: f64,
+        shown: String,
+    },
+    #[error(transparent)]
+    Other(#[from] anyhow::Error),
+}
+
+impl SendError {
+    /// 2 when no robot answered, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            SendError::Find(FindError::NoRobot(_) | FindError::NotFound { .. })
+            | SendError::NoStatus { .. } => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// Options of `send`.
+#[derive(Clone, Debug)]
+pub struct SendOptions {
+    pub session: SessionOptions,
+    pub robot: Option<String>,
+    pub setting: Setting,
+    pub value: String,
+    /// For discovery, and again for the confirmation.
+    pub timeout: Duration,
+    pub local_check: bool,
+}
+
+/// Runs `send`; on success returns the sentence to print.
+pub async fn send(options: &SendOptions) -> Result<String, SendError> {
+    let request = parse_request(options.setting, &options.value, options.local_check)
+        .map_err(SendError::Invalid)?;
+    let session = options.session.open().await?;
+    let result = send_on(&session, options, &request).await;
+    let _ = session.close().await;
+    result
+}
+
+async fn send_on(
+    session: &zenoh::Session,
+    options: &SendOptions,
+    request: &Request,
+) -> Result<String, SendError> {
+    let settle = Duration::from_millis(300);
+    let robot = find_robot(session, options.robot.as_deref(), options.timeout, settle).await?;
+    let keys = Keys::new(&robot).map_err(anyhow::Error::from)?;
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let _subs = subscribe_keys(
+        session,
+        vec![keys.status(), keys.events()],
+        move |m| {
+            let _ = tx.send(m.message);
+        },
+        |e| tracing::warn!("undecodable sample: {e}"),
+    )
+    .await?;
+    let kind = request.kind();
+    match request {
+        Request::Command(c) => publish(session, &keys, c).await?,
+        Request::Raw { text, .. } => session
+            .put(keys.cmd(kind), text.clone())
+            .encoding("text/plain")
+            .await
+            .map_err(|e| zerr("could not publish", e))?,
+    }
+    tracing::info!("published {} = {}", kind.suffix(), options.value);
+    let deadline = Instant::now() + options.timeout;
+    let mut last_status: Option<Status> = None;
+    while let Ok(Some(message)) = tokio::time::timeout_at(deadline, rx.recv()).await {
+        match (message, request) {
+            (Message::Status(s), Request::Command(c)) if in_force(c, &s) => {
+                return Ok(format!(
+                    "robot {robot}: {} {} in force ({})",
+                    kind.suffix(),
+                    shown_value(c),
+                    describe_status(&s)
+                ));
+            }
+            (Message::Status(s), _) => last_status = Some(s),
+            (Message::Event(e), _)
+                if e.kind == EventKind::Rejected && e.key.as_deref() == Some(kind.suffix()) =>
+            {
+                return Err(SendError::Rejected {
+                    robot,
+                    message: e.message,
+                });
+            }
+            _ => {}
+        }
+    }
+    let secs = options.timeout.as_secs_f64();
+    match last_status {
+        None => Err(SendError::NoStatus { robot, secs }),
+        Some(s) => Err(SendError::NotInForce {
+            robot,
+            what: format!("{} {}", kind.suffix(), options.value),
+            secs,
+            shown: describe_status(&s),
+        }),
+    }
+}
+
+/// The value of a command as the user would write it.
+pub fn shown_value(c: &Command) -> String {
+    match c {
+        Command::Gait(g) => g.to_string(),
+        Command::Mode(m) => m.to_string(),
+        Command::Frequency(v) => format!("{v} Hz"),
+        Command::Height(v) => format!("{v} m"),
+        Command::Amplitude(v) | Command::Turn(v) => format!("{v}"),
+        Command::Heartbeat(h) => format!("{} #{}", h.operator, h.seq),
+    }
+}

@@ -1,0 +1,359 @@
+//! Pure rendering of an [`App`] into a ratatui `Frame`: layout, header, tables, log, help.
+
+use std::time::Duration;
+
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Cell, Clear, List, ListItem, Paragraph, Row, Table, Wrap};
+use ratatui::Frame;
+use stoch_protocol::{EventKind, Joint, Setpoints};
+
+use super::app::{App, LogSource, STALE_AFTER};
+use super::keys::HELP;
+use super::plots;
+
+/// Below this the dashboard shows only a "terminal too small" message.
+pub const MIN_WIDTH: u16 = 60;
+pub const MIN_HEIGHT: u16 = 16;
+/// From this size on, the full layout (IMU and joint plots, three top panels).
+pub const FULL_WIDTH: u16 = 110;
+pub const FULL_HEIGHT: u16 = 34;
+
+/// Draws the whole dashboard.
+pub fn render(app: &App, frame: &mut Frame) {
+    let area = frame.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(frame, area);
+        return;
+    }
+    let full = area.width >= FULL_WIDTH && area.height >= FULL_HEIGHT;
+    let help = help_lines(area.width);
+    let charts = if full {
+        10
+    } else if area.height >= 30 {
+        8
+    } else {
+        0
+    };
+    let [header, top, middle, chart_row, log, help_area] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Length(8),
+        Constraint::Min(6),
+        Constraint::Length(charts),
+        Constraint::Length(if full { 7 } else { 4 }),
+        Constraint::Length(help.len() as u16),
+    ])
+    .areas(area);
+    render_header(app, frame, header);
+    if full {
+        let [a, b, c] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
+        render_setpoints(app, frame, a);
+        render_state(app, frame, b);
+        plots::render_loop(app, frame, c, true);
+    } else {
+        let [a, b] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(top);
+        render_setpoints(app, frame, a);
+        render_state_and_loop(app, frame, b);
+    }
+    let [gait, feet] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(middle);
+    plots::render_gait(app, frame, gait);
+    plots::render_feet(app, frame, feet);
+    if charts > 0 {
+        if full {
+            let [j, i] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(chart_row);
+            plots::render_joints(app, frame, j);
+            plots::render_imu(app, frame, i);
+        } else {
+            plots::render_joints(app, frame, chart_row);
+        }
+    }
+    render_log(app, frame, log);
+    frame.render_widget(Paragraph::new(help), help_area);
+    if app.selector.is_some() {
+        render_selector(app, frame, area);
+    }
+}
+
+fn too_small(frame: &mut Frame, area: Rect) {
+    let text = format!(
+        "Terminal too small ({}x{}): the dashboard needs at least {MIN_WIDTH}x{MIN_HEIGHT}. \
+         Enlarge it, or press q to quit.",
+        area.width, area.height
+    );
+    let lines = u16::try_from(text.len() / usize::from(area.width.max(1)) + 1).unwrap_or(1);
+    let [_, middle, _] = Layout::vertical([
+        Constraint::Fill(1),
+        Constraint::Length(lines),
+        Constraint::Fill(1),
+    ])
+    .areas(area);
+    let p = Paragraph::new(text)
+        .style(Style::new().fg(Color::Yellow))
+        .alignment(ratatui::layout::Alignment::Center)
+        .wrap(Wrap { trim: true });
+    frame.render_widget(p, middle);
+}
+
+/// `0.02 s`, `1.3 s`, `2 min`.
+pub fn age(d: Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 10.0 {
+        format!("{s:.2} s")
+    } else if s < 120.0 {
+        format!("{s:.0} s")
+    } else {
+        format!("{:.0} min", s / 60.0)
+    }
+}
+
+fn render_header(app: &App, frame: &mut Frame, area: Rect) {
+    let sep = || Span::raw(" | ").dark_gray();
+    let mut spans = vec![
+        Span::raw(" STOCH ").bold().reversed(),
+        Span::raw(format!(" operator {}", app.operator)),
+        sep(),
+    ];
+    let alive_count = app.robots.values().filter(|a| **a).count();
+    match &app.robot {
+        None => spans.push(Span::raw("searching for robots...").yellow()),
+        Some(r) => {
+            spans.push(Span::raw(format!("robot {r}")).bold());
+            if alive_count > 1 {
+                spans.push(Span::raw(format!(" ({alive_count} found, o: choose)")).cyan());
+            }
+        }
+    }
+    spans.push(sep());
+    let link = &app.link;
+    let telemetry_age = link.last_telemetry.map(|t| app.now.saturating_sub(t));
+    let (text, color) = match (&app.robot, link.alive, telemetry_age) {
+        (None, _, _) => ("not connected", Color::DarkGray),
+        (Some(_), false, _) => ("o not connected", Color::Red),
+        (Some(_), true, None) => ("* connected, no telemetry yet", Color::Yellow),
+        (Some(_), true, Some(a)) if a > STALE_AFTER => {
+            ("* connected, telemetry stale", Color::Yellow)
+        }
+        (Some(_), true, Some(_)) => ("* connected", Color::Green),
+    };
+    spans.push(Span::styled(text, Style::new().fg(color).bold()));
+    if let Some(a) = telemetry_age {
+        spans.push(Span::raw(format!("  telemetry {} ago", age(a))));
+    }
+    let rtt = match (link.rtt, link.rtt_timed_out) {
+        (_, true) => "rtt timeout".to_string(),
+        (Some(r), false) => format!("rtt {:.1} ms", r.as_secs_f64() * 1e3),
+        (None, false) => "rtt -".to_string(),
+    };
+    spans.push(Span::raw(format!("  {rtt}")));
+    if let Some((_, sent)) = &app.last_sent {
+        spans.push(sep());
+        spans.push(Span::raw(format!("sent {sent}")).dark_gray());
+    }
+    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+fn block(title: &str) -> Block<'_> {
+    Block::bordered().title(Span::raw(format!(" {title} ")).bold())
+}
+
+fn render_setpoints(app: &App, frame: &mut Frame, area: Rect) {
+    let force = app.status.as_ref().map(|s| s.setpoints());
+    let asked = app.asked;
+    let field = |f: fn(&Setpoints) -> String| -> (String, String) {
+        let show = |s: Option<Setpoints>| s.as_ref().map_or("-".to_string(), f);
+        (show(asked), show(force))
+    };
+    let mode_force = app.status.as_ref().map_or("-".to_string(), |s| {
+        format!(
+            "{}{}",
+            s.mode,
+            if s.estop_latched { " (latched)" } else { "" }
+        )
+    });
+    let mode_asked = app.asked_mode.map_or("-".to_string(), |m| m.to_string());
+    let rows = [
+        ("mode", (mode_asked, mode_force)),
+        ("gait", field(|s| s.gait.to_string())),
+        ("frequency", field(|s| format!("{:.1} Hz", s.frequency_hz))),
+        ("amplitude", field(|s| format!("{:+.1}", s.amplitude))),
+        ("turn", field(|s| format!("{:+.1}", s.turn))),
+        ("height", field(|s| format!("{:.3} m", s.height_m))),
+    ];
+    let rows = rows.into_iter().map(|(name, (a, f))| {
+        let differs = a != "-" && f != "-" && !(name == "mode" && f.starts_with(&a));
+        let style = if differs {
+            Style::new().fg(Color::Yellow)
+        } else {
+            Style::new()
+        };
+        Row::new([Cell::from(name), Cell::from(a), Cell::from(f)]).style(style)
+    });
+    let table = Table::new(
+        rows,
+        [
+            Constraint::Length(10),
+            Constraint::Fill(1),
+            Constraint::Fill(1),
+        ],
+    )
+    .header(Row::new(["", "asked", "in force"]).style(Style::new().add_modifier(Modifier::BOLD)))
+    .block(block("setpoints"));
+    frame.render_widget(table, area);
+}
+
+fn state_lines(app: &App) -> Vec<Line<'static>> {
+    let Some(s) = &app.status else {
+        return vec![Line::from("no status yet").dark_gray()];
+    };
+    let faults: Vec<String> = s.faults.iter().map(ToString::to_string).collect();
+    let faults = if faults.is_empty() {
+        Span::raw("none").green()
+    } else {
+        Span::raw(faults.join(", ")).red().bold()
+    };
+    let watchdog = crate::watchdog_name(s.watchdog);
+    let watchdog = if watchdog == "ok" {
+        Span::raw(watchdog).green()
+    } else {
+        Span::raw(watchdog).yellow()
+    };
+    let pressed: Vec<&str> = app.limits.map_or(Vec::new(), |l| {
+        Joint::ALL
+            .iter()
+            .zip(l.pressed)
+            .filter(|(_, p)| *p)
+            .map(|(j, _)| j.name())
+            .collect()
+    });
+    let mut lines = vec![
+        Line::from(vec![Span::raw("watchdog  "), watchdog]),
+        Line::from(vec![Span::raw("faults    "), faults]),
+        Line::from(format!(
+            "operator  {}",
+            s.active_operator.as_deref().unwrap_or("none")
+        )),
+        Line::from(format!(
+            "commands  {} accepted, {} rejected",
+            s.accepted_commands, s.rejected_commands
+        )),
+    ];
+    if !pressed.is_empty() {
+        lines.push(Line::from(format!("limits    {}", pressed.join(" "))).red());
+    }
+    if s.estop_latched {
+        lines.insert(0, Line::from("E-STOP LATCHED: R to reset").red().bold());
+    }
+    lines
+}
+
+fn render_state(app: &App, frame: &mut Frame, area: Rect) {
+    let p = Paragraph::new(state_lines(app)).block(block("robot"));
+    frame.render_widget(p, area);
+}
+
+fn render_state_and_loop(app: &App, frame: &mut Frame, area: Rect) {
+    let mut lines = state_lines(app);
+    lines.truncate(4);
+    lines.extend(plots::loop_lines(app, false));
+    let p = Paragraph::new(lines).block(block("robot"));
+    frame.render_widget(p, area);
+}
+
+fn log_style(source: LogSource) -> (Style, &'static str) {
+    match source {
+        LogSource::Robot(k) => {
+            let color = match k {
+                EventKind::Rejected | EventKind::Fault => Color::Red,
+                EventKind::FaultCleared => Color::Green,
+                EventKind::Mode => Color::Cyan,
+                EventKind::Watchdog => Color::Yellow,
+                EventKind::Operator => Color::Blue,
+                EventKind::Notice => Color::Gray,
+            };
+            (Style::new().fg(color), crate::event_kind_name(k))
+        }
+        LogSource::Local => (Style::new().fg(Color::DarkGray), "operator"),
+    }
+}
+
+fn render_log(app: &App, frame: &mut Frame, area: Rect) {
+    let rows = usize::from(area.height.saturating_sub(2));
+    let lines: Vec<_> = app.log.iter().rev().take(rows).collect();
+    let items: Vec<ListItem> = lines
+        .into_iter()
+        .rev()
+        .map(|(_, l)| {
+            let (style, kind) = log_style(l.source);
+            ListItem::new(Line::from(vec![
+                Span::raw(format!("{:>7.1} s ", l.at.as_secs_f64())).dark_gray(),
+                Span::styled(format!("{kind:<13} "), style.add_modifier(Modifier::BOLD)),
+                Span::styled(l.text.clone(), style),
+            ]))
+        })
+        .collect();
+    frame.render_widget(List::new(items).block(block("events")), area);
+}
+
+/// The help bar, wrapped at whole entries to `width`.
+pub fn help_lines(width: u16) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
+    let mut current: Vec<Span<'static>> = Vec::new();
+    let mut used = 0;
+    for (keys, what) in HELP {
+        let len = keys.len() + what.len() + 3;
+        if used + len > usize::from(width) && !current.is_empty() {
+            lines.push(Line::from(std::mem::take(&mut current)));
+            used = 0;
+        }
+        let key_style = if what == "E-STOP" {
+            Style::new().fg(Color::White).bg(Color::Red).bold()
+        } else {
+            Style::new().fg(Color::Black).bg(Color::Gray)
+        };
+        current.push(Span::raw(" "));
+        current.push(Span::styled(keys, key_style));
+        current.push(Span::raw(format!(" {what} ")));
+        used += len;
+    }
+    if !current.is_empty() {
+        lines.push(Line::from(current));
+    }
+    lines
+}
+
+fn render_selector(app: &App, frame: &mut Frame, area: Rect) {
+    let height = u16::try_from(app.robots.len())
+        .unwrap_or(u16::MAX)
+        .saturating_add(3);
+    let popup = area.centered(
+        Constraint::Length(40),
+        Constraint::Length(height.min(area.height)),
+    );
+    let items: Vec<ListItem> = app
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, (robot, alive))| {
+            let mark = if app.robot.as_deref() == Some(robot.as_str()) {
+                ">"
+            } else {
+                " "
+            };
+            let state = if *alive { "present" } else { "gone" };
+            let line = format!("{mark} {robot:<24} {state}");
+            let style = if app.selector == Some(i) {
+                Style::new().reversed()
+            } else {
+                Style::new()
+            };
+            ListItem::new(line).style(style)
+        })
+        .collect();
+    frame.render_widget(Clear, popup);
+    let title = " robots: Up/Down, Enter to drive, o to close ";
+    frame.render_widget(
+        List::new(items).block(Block::bordered().title(title)),
+        popup,
+    );
+}
