@@ -1,7 +1,6 @@
 //! The interface the real-time loop owns: [`RobotHardware`], and choosing a backend.
 
 use crate::config::HardwareConfig;
-use crate::drivers::PwmTiming;
 use crate::error::{HwError, InitError};
 use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
 
@@ -22,9 +21,6 @@ pub trait RobotHardware: Send {
 
     /// All PWM outputs full-off in one transaction: the servos go limp (relax and e-stop).
     fn relax(&mut self) -> Result<(), HwError>;
-
-    /// The calibrated PWM timing, to turn pulse widths into counts.
-    fn pwm_timing(&self) -> PwmTiming;
 
     /// Which backend this is.
     fn kind(&self) -> HardwareKind;
@@ -73,22 +69,25 @@ impl core::str::FromStr for HardwareKind {
 }
 
 /// Opens the chosen backend and initialises it (servo outputs start full-off).
+/// `prescale`: the caller (the robot) computes it from the calibrated oscillator in its
+/// `[control.pwm]` table, `round(osc / (4096 · f)) − 1` (121 for 25 MHz and 50 Hz).
 pub fn open_hardware(
     kind: HardwareKind,
     config: &HardwareConfig,
+    prescale: u8,
 ) -> Result<Box<dyn RobotHardware>, InitError> {
     match kind {
-        HardwareKind::Sim => Ok(Box::new(crate::sim::SimHardware::new(config)?)),
-        HardwareKind::Pi => open_pi(config),
+        HardwareKind::Sim => Ok(Box::new(crate::sim::SimHardware::new(config, prescale)?)),
+        HardwareKind::Pi => open_pi(config, prescale),
     }
 }
 
 #[cfg(target_os = "linux")]
-fn open_pi(config: &HardwareConfig) -> Result<Box<dyn RobotHardware>, InitError> {
-    Ok(Box::new(crate::linux::PiHardware::open(config)?))
+fn open_pi(config: &HardwareConfig, prescale: u8) -> Result<Box<dyn RobotHardware>, InitError> {
+    Ok(Box::new(crate::linux::PiHardware::open(config, prescale)?))
 }
 
 #[cfg(not(target_os = "linux"))]
-fn open_pi(_config: &HardwareConfig) -> Result<Box<dyn RobotHardware>, InitError> {
+fn open_pi(_config: &HardwareConfig, _prescale: u8) -> Result<Box<dyn RobotHardware>, InitError> {
     Err(InitError::Unsupported)
 }

@@ -21,7 +21,6 @@ pub mod shared;
 pub mod sim;
 
 pub use config::{Direction, HardwareConfig};
-pub use drivers::{actual_pwm_hz, prescale_for, PwmTiming};
 pub use error::{BusErrorClass, Device, HwError, InitError};
 pub use hardware::{open_hardware, HardwareKind, RobotHardware};
 #[cfg(target_os = "linux")]

@@ -5,7 +5,7 @@ use embedded_hal::i2c::I2c;
 use embedded_hal::spi::SpiDevice;
 
 use crate::config::HardwareConfig;
-use crate::drivers::{EncoderCalibration, EncoderChain, Imu, LimitSwitches, PwmTiming, ServoBoard};
+use crate::drivers::{EncoderCalibration, EncoderChain, Imu, LimitSwitches, ServoBoard};
 use crate::error::{BusErrorClass, HwError};
 use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
 
@@ -15,7 +15,7 @@ pub struct Rig<I2C, SPI> {
     encoders: EncoderChain<SPI>,
     imu: Imu<I2C>,
     limits: LimitSwitches<I2C>,
-    timing: PwmTiming,
+    prescale: u8,
 }
 
 impl<I2C, SPI> Rig<I2C, SPI>
@@ -25,7 +25,9 @@ where
     SPI: SpiDevice,
 {
     /// Builds the drivers, each with its own clone of the shared I2C handle.
-    pub fn new(i2c: I2C, spi: SPI, config: &HardwareConfig) -> Result<Self, HwError> {
+    /// `prescale`: the caller (the robot) computes it from the calibrated oscillator in its
+    /// `[control.pwm]` table, `round(osc / (4096 · f)) − 1` (121 for 25 MHz and 50 Hz).
+    pub fn new(i2c: I2C, spi: SPI, config: &HardwareConfig, prescale: u8) -> Result<Self, HwError> {
         let servos = ServoBoard::new(i2c.clone(), config.servo_board.address)?;
         let encoders = EncoderChain::new(spi, EncoderCalibration::from_config(&config.encoders));
         let imu = Imu::new(i2c.clone(), i2c.clone(), &config.imu);
@@ -39,7 +41,7 @@ where
             encoders,
             imu,
             limits,
-            timing: config.servo_board.timing(),
+            prescale,
         })
     }
 
@@ -47,7 +49,7 @@ where
     /// Only a servo board failure is returned: without it the robot cannot move. A missing IMU or
     /// ADC is logged, reported by the reads, and re-initialised when it answers.
     pub fn init(&mut self) -> Result<(), HwError> {
-        self.servos.init(self.timing.prescale)?;
+        self.servos.init(self.prescale)?;
         if let Err(error) = self.imu.init() {
             tracing::warn!(%error, "IMU not ready at start-up; will retry every read");
         }
@@ -55,11 +57,6 @@ where
             tracing::warn!(%error, "limit-switch ADCs not ready at start-up; will retry every read");
         }
         Ok(())
-    }
-
-    /// The PWM timing used to turn pulse widths into counts.
-    pub fn pwm_timing(&self) -> PwmTiming {
-        self.timing
     }
 
     /// Reads encoders, IMU and limit switches; see [`crate::RobotHardware::read_sensors`].

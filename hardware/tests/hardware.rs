@@ -48,17 +48,30 @@ fn allocations() -> u64 {
 // Helpers.
 
 const TICK_S: f64 = 0.02;
+/// The PRESCALE the robot computes from its `[control.pwm]` table (25 MHz, 50 Hz).
+const PRESCALE: u8 = 121;
+
+/// The OFF count for a pulse of `us` on a board whose oscillator is calibrated at 25 MHz.
+fn counts(us: f64, prescale: u8) -> u16 {
+    counts_at(us, prescale, 25e6)
+}
+
+/// The OFF count for a pulse of `us` with an oscillator calibrated at `oscillator_hz`.
+fn counts_at(us: f64, prescale: u8, oscillator_hz: f64) -> u16 {
+    let pwm_hz = oscillator_hz / (4096.0 * (f64::from(prescale) + 1.0));
+    (us * 4096.0 * pwm_hz / 1e6).round() as u16
+}
 const ENCODER_RESOLUTION_RAD: f64 = TAU / 1024.0;
 
 fn sim() -> SimHardware {
-    SimHardware::new(&HardwareConfig::default()).expect("the default sim starts")
+    SimHardware::new(&HardwareConfig::default(), PRESCALE).expect("the default sim starts")
 }
 
 /// A sim whose I2C log runs from power-up, so the init sequence is recorded too.
 fn logged_sim(config: &HardwareConfig) -> SimHardware {
     let mut world = SimWorld::new(config);
     world.set_i2c_log(true);
-    SimHardware::with_world(world, config).expect("sim starts")
+    SimHardware::with_world(world, config, PRESCALE).expect("sim starts")
 }
 
 fn log(hw: &SimHardware) -> Vec<I2cLogEntry> {
@@ -71,14 +84,14 @@ fn writes_to(entries: &[I2cLogEntry], address: u8) -> Vec<Vec<u8>> {
 }
 
 /// The OFF count that commands `angle_rad` on the sim servo of `joint`, as the robot would map it.
-fn counts_for(hw: &SimHardware, config: &SimServoConfig, angle_rad: f64) -> u16 {
+fn counts_for(config: &SimServoConfig, angle_rad: f64) -> u16 {
     let servo_deg = (angle_rad - config.offset_rad).to_degrees() * config.direction.sign();
     let pulse_us = config.neutral_us + servo_deg * config.us_per_deg;
-    hw.pwm_timing().counts_for_pulse_us(pulse_us)
+    counts(pulse_us, PRESCALE)
 }
 
-fn pose_counts(hw: &SimHardware, config: &HardwareConfig, pose: &[f64; JOINT_COUNT]) -> [u16; 8] {
-    core::array::from_fn(|j| counts_for(hw, &config.sim.servos[j], pose[j]))
+fn pose_counts(config: &HardwareConfig, pose: &[f64; JOINT_COUNT]) -> [u16; 8] {
+    core::array::from_fn(|j| counts_for(&config.sim.servos[j], pose[j]))
 }
 
 /// Runs `ticks` loop ticks (read, write, advance) and returns the last readings and report.
@@ -181,7 +194,7 @@ fn relax_is_one_full_off_write_and_counts_above_4095_send_nothing() {
 #[test]
 fn pca9685_model_decodes_the_pulse_from_its_true_oscillator() {
     let mut config = HardwareConfig::default();
-    let mut hw = SimHardware::new(&config).expect("sim");
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
     hw.write_servo_counts(&[307; 8]).expect("write");
     let pulse = hw.bus().lock().pulse_us(0).expect("channel 0 pulses");
     let expected = 307.0 / 4096.0 * 1e6 / (25e6 / (4096.0 * 122.0));
@@ -189,15 +202,16 @@ fn pca9685_model_decodes_the_pulse_from_its_true_oscillator() {
     assert!((pulse - 1500.0).abs() < 5.0, "1500 µs within one count");
 
     // A board whose real oscillator runs 4 % fast produces shorter pulses for the same counts;
-    // calibrating the oscillator in the config brings the pulse back.
+    // counts computed from the calibrated oscillator (the robot's `[control.pwm]`, with the
+    // prescale it then passes in) bring the pulse back.
     config.sim.oscillator_hz = 26e6;
-    let mut drifted = SimHardware::new(&config).expect("sim");
+    let mut drifted = SimHardware::new(&config, PRESCALE).expect("sim");
     drifted.write_servo_counts(&[307; 8]).expect("write");
     let fast = drifted.bus().lock().pulse_us(0).expect("pulse");
     assert!((fast - pulse / 1.04).abs() < 1e-6, "{fast}");
-    config.servo_board.oscillator_hz = 26e6;
-    let mut calibrated = SimHardware::new(&config).expect("sim");
-    let counts = calibrated.pwm_timing().counts_for_pulse_us(1500.0);
+    let calibrated_prescale = (26e6_f64 / (4096.0 * 50.0)).round() as u8 - 1;
+    let mut calibrated = SimHardware::new(&config, calibrated_prescale).expect("sim");
+    let counts = counts_at(1500.0, calibrated_prescale, 26e6);
     calibrated.write_servo_counts(&[counts; 8]).expect("write");
     let fixed = calibrated.bus().lock().pulse_us(0).expect("pulse");
     assert!((fixed - 1500.0).abs() < 5.0, "{fixed}");
@@ -249,11 +263,11 @@ fn unknown_addresses_nack_and_the_magnetometer_needs_the_bypass() {
 #[test]
 fn servos_reach_the_commanded_angle_without_exceeding_461_deg_per_s() {
     let config = HardwareConfig::default();
-    let mut hw = SimHardware::new(&config).expect("sim");
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
     let mut pose = standing(&config);
     pose[0] += 40f64.to_radians();
     pose[3] -= 50f64.to_radians();
-    hw.write_servo_counts(&pose_counts(&hw, &config, &pose))
+    hw.write_servo_counts(&pose_counts(&config, &pose))
         .expect("write");
     let limit = 461f64.to_radians() + 1e-9;
     let mut previous = hw.bus().lock().joint_angles_rad();
@@ -297,11 +311,11 @@ fn one_full_tick_reads_sensors_writes_servos_and_advances_the_world() {
         config.encoders.offset_rad[joint] = offset;
         config.encoders.direction[joint] = direction;
     }
-    let mut hw = SimHardware::new(&config).expect("sim");
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
     let mut pose = standing(&config);
     pose[0] += 0.3;
     pose[5] -= 0.4;
-    let counts = pose_counts(&hw, &config, &pose);
+    let counts = pose_counts(&config, &pose);
     let mut out = SensorReadings::default();
 
     // A single tick: read, write, advance.
@@ -362,7 +376,7 @@ fn imu_reports_gravity_with_configured_bias_and_the_attitude_follows_the_body() 
     let mut config = HardwareConfig::default();
     config.sim.imu.accel_bias_mps2 = [0.3, 0.0, 0.0];
     config.sim.imu.gyro_bias_rad_s = [0.0, 0.0, 0.01];
-    let mut hw = SimHardware::new(&config).expect("sim");
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
     let mut out = SensorReadings::default();
     let (mut sum_ax, mut sum_gz) = (0.0, 0.0);
     for _ in 0..100 {
@@ -393,11 +407,11 @@ fn imu_reports_gravity_with_configured_bias_and_the_attitude_follows_the_body() 
 #[test]
 fn a_limit_switch_closes_near_its_stop() {
     let config = HardwareConfig::default();
-    let mut hw = SimHardware::new(&config).expect("sim");
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
     let knee = &config.sim.servos[1];
     let mut pose = standing(&config);
     pose[1] = knee.switch_rad + 0.02;
-    let counts = pose_counts(&hw, &config, &pose);
+    let counts = pose_counts(&config, &pose);
     let mut out = SensorReadings::default();
     run_ticks(&mut hw, &counts, 30, &mut out);
     assert!(hw.bus().lock().limit_pressed(1));
@@ -415,8 +429,8 @@ fn a_limit_switch_closes_near_its_stop() {
 
 fn warmed_up() -> (SimHardware, [u16; 8], SensorReadings) {
     let config = HardwareConfig::default();
-    let mut hw = SimHardware::new(&config).expect("sim");
-    let counts = pose_counts(&hw, &config, &standing(&config));
+    let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
+    let counts = pose_counts(&config, &standing(&config));
     let mut out = SensorReadings::default();
     let report = run_ticks(&mut hw, &counts, 10, &mut out);
     assert!(report.is_clean());
@@ -605,7 +619,7 @@ fn a_stuck_joint_reports_no_error_but_its_true_angle() {
     });
     let mut pose = standing(&config);
     pose[6] -= 0.2;
-    let counts = pose_counts(&hw, &config, &pose);
+    let counts = pose_counts(&config, &pose);
     let report = run_ticks(&mut hw, &counts, 20, &mut out);
     assert!(report.is_clean());
     assert!((out.joints[6].angle_rad - stuck_at).abs() <= ENCODER_RESOLUTION_RAD);
@@ -626,10 +640,10 @@ fn a_stuck_joint_reports_no_error_but_its_true_angle() {
 fn equal_seeds_give_equal_runs() {
     let run = || {
         let config = HardwareConfig::default();
-        let mut hw = SimHardware::new(&config).expect("sim");
+        let mut hw = SimHardware::new(&config, PRESCALE).expect("sim");
         let mut pose = standing(&config);
         pose[2] += 0.2;
-        let counts = pose_counts(&hw, &config, &pose);
+        let counts = pose_counts(&config, &pose);
         let mut out = SensorReadings::default();
         (0..50)
             .map(|_| {
@@ -661,10 +675,10 @@ fn backends_are_chosen_by_name_and_pi_fails_clearly_without_devices() {
     assert_eq!("pi".parse::<HardwareKind>(), Ok(HardwareKind::Pi));
     assert!("arduino".parse::<HardwareKind>().is_err());
     let config = HardwareConfig::default();
-    let sim = open_hardware(HardwareKind::Sim, &config).expect("sim opens anywhere");
+    let sim = open_hardware(HardwareKind::Sim, &config, PRESCALE).expect("sim opens anywhere");
     assert_eq!(sim.kind(), HardwareKind::Sim);
     if !std::path::Path::new(&config.i2c.device).exists() {
-        let error = open_hardware(HardwareKind::Pi, &config)
+        let error = open_hardware(HardwareKind::Pi, &config, PRESCALE)
             .err()
             .expect("no I2C bus here");
         let message = error.to_string();
@@ -676,7 +690,7 @@ fn backends_are_chosen_by_name_and_pi_fails_clearly_without_devices() {
 fn a_tick_is_a_bounded_number_of_i2c_transactions() {
     let config = HardwareConfig::default();
     let mut hw = logged_sim(&config);
-    let counts = pose_counts(&hw, &config, &standing(&config));
+    let counts = pose_counts(&config, &standing(&config));
     let mut out = SensorReadings::default();
     run_ticks(&mut hw, &counts, 5, &mut out);
     log(&hw);
@@ -700,7 +714,7 @@ fn the_robot_starts_without_an_imu_and_picks_it_up_later() {
     let config = HardwareConfig::default();
     let mut world = SimWorld::new(&config);
     world.inject(Fault::ImuLoss);
-    let mut hw = SimHardware::with_world(world, &config).expect("starts without the IMU");
+    let mut hw = SimHardware::with_world(world, &config, PRESCALE).expect("starts without the IMU");
     let mut out = SensorReadings::default();
     let report = hw.read_sensors(TICK_S, &mut out);
     assert!(report.imu.is_some() && !out.imu.valid);
@@ -716,7 +730,7 @@ fn the_robot_does_not_start_without_its_servo_board() {
     let config = HardwareConfig::default();
     let mut world = SimWorld::new(&config);
     world.inject(Fault::I2cNack { address: 0x40 });
-    let error = SimHardware::with_world(world, &config)
+    let error = SimHardware::with_world(world, &config, PRESCALE)
         .err()
         .expect("no servo board, no robot");
     let message = error.to_string();

@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::drivers::servo_board::{prescale_for, PwmTiming};
 use crate::readings::JOINT_COUNT;
 pub use sim::{SimConfig, SimImuConfig, SimServoConfig, SwitchSide};
 
@@ -75,38 +74,17 @@ impl Default for I2cConfig {
     }
 }
 
-/// The PCA9685. Its internal oscillator is nominally 25 MHz but varies by several percent from
-/// chip to chip, so `oscillator_hz` is the value measured for this board (scope one channel).
+/// The PCA9685. Its PWM timing (calibrated oscillator, frequency, prescale) is not configured here:
+/// the robot's `[control.pwm]` table is the one source and passes the prescale to the constructors.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ServoBoardConfig {
     pub address: u8,
-    pub oscillator_hz: f64,
-    pub pwm_hz: f64,
 }
 
 impl Default for ServoBoardConfig {
     fn default() -> Self {
-        ServoBoardConfig {
-            address: 0x40,
-            oscillator_hz: 25_000_000.0,
-            pwm_hz: 50.0,
-        }
-    }
-}
-
-impl ServoBoardConfig {
-    /// The PRESCALE register value for `pwm_hz` from the calibrated oscillator (121 by default).
-    pub fn prescale(&self) -> u8 {
-        prescale_for(self.oscillator_hz, self.pwm_hz)
-    }
-
-    /// The timing the robot uses to turn pulse widths into counts.
-    pub fn timing(&self) -> PwmTiming {
-        PwmTiming {
-            oscillator_hz: self.oscillator_hz,
-            prescale: self.prescale(),
-        }
+        ServoBoardConfig { address: 0x40 }
     }
 }
 
@@ -210,20 +188,7 @@ pub(crate) fn check_positive(field: &str, value: f64) -> Result<(), String> {
 
 impl ServoBoardConfig {
     fn validate(&self) -> Result<(), String> {
-        check_address("hardware.servo_board.address", self.address)?;
-        if !(20e6..=30e6).contains(&self.oscillator_hz) {
-            return Err(format!(
-                "hardware.servo_board.oscillator_hz = {} is not near the PCA9685's 25 MHz (20 to 30 MHz)",
-                self.oscillator_hz
-            ));
-        }
-        if !(24.0..=1526.0).contains(&self.pwm_hz) {
-            return Err(format!(
-                "hardware.servo_board.pwm_hz = {} is outside the PCA9685's 24 to 1526 Hz",
-                self.pwm_hz
-            ));
-        }
-        Ok(())
+        check_address("hardware.servo_board.address", self.address)
     }
 }
 
@@ -295,7 +260,6 @@ mod tests {
         let config = HardwareConfig::default();
         assert_eq!(config.i2c.device, "/dev/i2c-1");
         assert_eq!(config.servo_board.address, 0x40);
-        assert_eq!(config.servo_board.prescale(), 121);
         assert_eq!(config.encoders.clock_hz, 1_000_000);
         assert_eq!(config.imu.address, 0x68);
         assert_eq!(config.imu.magnetometer_address, 0x0C);

@@ -25,8 +25,8 @@ pub enum SwitchSide {
 pub struct SimConfig {
     /// Seed of the noise generator: equal seeds and equal call sequences give equal runs.
     pub seed: u64,
-    /// The simulated PCA9685's true oscillator; set it away from `servo_board.oscillator_hz` to
-    /// model an uncalibrated board.
+    /// The simulated PCA9685's true oscillator; set it away from the robot's `[control.pwm]
+    /// oscillator_hz` to model an uncalibrated board.
     pub oscillator_hz: f64,
     /// Joint angles at start-up (the servos are limp until the first command).
     pub initial_joint_rad: [f64; JOINT_COUNT],

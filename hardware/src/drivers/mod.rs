@@ -15,4 +15,4 @@ pub use encoders::{EncoderCalibration, EncoderChain};
 pub use imu::Imu;
 pub use limit_switches::LimitSwitches;
 pub use mpu9150::Mpu9150;
-pub use servo_board::{actual_pwm_hz, prescale_for, PwmTiming, ServoBoard};
+pub use servo_board::ServoBoard;

@@ -21,50 +21,6 @@ pub const MAX_COUNT: u16 = 4095;
 /// The oscillator needs 500 µs after leaving sleep before the outputs are valid.
 const OSCILLATOR_START_US: u64 = 500;
 
-/// PRESCALE for `pwm_hz` from an oscillator at `oscillator_hz`: `round(osc / (4096 pwm)) - 1`,
-/// clamped to the chip's 3 to 255.
-pub fn prescale_for(oscillator_hz: f64, pwm_hz: f64) -> u8 {
-    let value = (oscillator_hz / (4096.0 * pwm_hz)).round() - 1.0;
-    value.clamp(3.0, 255.0) as u8
-}
-
-/// The PWM frequency the chip actually produces with `prescale` on an oscillator at `oscillator_hz`.
-pub fn actual_pwm_hz(oscillator_hz: f64, prescale: u8) -> f64 {
-    oscillator_hz / (4096.0 * (f64::from(prescale) + 1.0))
-}
-
-/// The board's timing as the robot believes it (calibrated oscillator and the prescale in use):
-/// what turns a pulse width into counts.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PwmTiming {
-    pub oscillator_hz: f64,
-    pub prescale: u8,
-}
-
-impl PwmTiming {
-    pub fn pwm_hz(&self) -> f64 {
-        actual_pwm_hz(self.oscillator_hz, self.prescale)
-    }
-
-    pub fn period_us(&self) -> f64 {
-        1e6 / self.pwm_hz()
-    }
-
-    /// The OFF count (ON = 0) for a pulse of `pulse_us`, rounded and clamped to 0..=4095.
-    pub fn counts_for_pulse_us(&self, pulse_us: f64) -> u16 {
-        let counts = (pulse_us / self.period_us() * 4096.0).round();
-        if counts.is_nan() {
-            return 0;
-        }
-        counts.clamp(0.0, f64::from(MAX_COUNT)) as u16
-    }
-
-    /// The pulse width `counts` produce.
-    pub fn pulse_us_for_counts(&self, counts: u16) -> f64 {
-        f64::from(counts) * self.period_us() / 4096.0
-    }
-}
-
 /// The servo board. Channels 0 to 7 are FL hip, FL knee, FR hip, FR knee, HL hip, HL knee, HR hip,
 /// HR knee.
 pub struct ServoBoard<I2C> {
@@ -163,27 +119,6 @@ fn map_pca_error<E: BusErrorClass>(address: u8, error: pwm_pca9685::Error<E>) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn prescale_for_the_default_board_is_121() {
-        assert_eq!(prescale_for(25e6, 50.0), 121);
-        assert!((actual_pwm_hz(25e6, 121) - 50.0288).abs() < 1e-3);
-        // A fast oscillator needs a larger prescale for the same frequency.
-        assert_eq!(prescale_for(26.5e6, 50.0), 128);
-        assert_eq!(prescale_for(25e6, 5000.0), 3);
-    }
-
-    #[test]
-    fn counts_round_trip_through_pulse_widths() {
-        let timing = PwmTiming {
-            oscillator_hz: 25e6,
-            prescale: 121,
-        };
-        assert_eq!(timing.counts_for_pulse_us(1500.0), 307);
-        assert!((timing.pulse_us_for_counts(307) - 1498.2).abs() < 0.1);
-        assert_eq!(timing.counts_for_pulse_us(1e9), MAX_COUNT);
-        assert_eq!(timing.counts_for_pulse_us(f64::NAN), 0);
-    }
 
     #[test]
     fn encode_rejects_counts_above_4095_naming_the_channel() {

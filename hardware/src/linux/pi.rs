@@ -2,7 +2,6 @@
 
 use super::{LinuxI2c, PiSpi};
 use crate::config::HardwareConfig;
-use crate::drivers::PwmTiming;
 use crate::error::{HwError, InitError};
 use crate::hardware::{HardwareKind, RobotHardware};
 use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
@@ -18,15 +17,17 @@ impl PiHardware {
     /// Validates `config`, opens the I2C and SPI devices and initialises the chips (servo outputs
     /// full-off). Fails with a sentence naming the device when a file cannot be opened or the servo
     /// board does not answer; a missing IMU or ADC is only logged and retried by the reads.
-    pub fn open(config: &HardwareConfig) -> Result<Self, InitError> {
+    /// `prescale`: the caller (the robot) computes it from the calibrated oscillator in its
+    /// `[control.pwm]` table, `round(osc / (4096 · f)) − 1` (121 for 25 MHz and 50 Hz).
+    pub fn open(config: &HardwareConfig, prescale: u8) -> Result<Self, InitError> {
         config.validate().map_err(InitError::Config)?;
         let i2c = SharedI2c::new(LinuxI2c::open(&config.i2c.device)?);
         let spi = PiSpi::open(&config.encoders)?;
-        let mut rig = Rig::new(i2c, spi, config)?;
+        let mut rig = Rig::new(i2c, spi, config, prescale)?;
         rig.init()?;
         tracing::info!(
             i2c = %config.i2c.device,
-            prescale = config.servo_board.prescale(),
+            prescale,
             "Pi hardware ready"
         );
         Ok(PiHardware { rig })
@@ -44,10 +45,6 @@ impl RobotHardware for PiHardware {
 
     fn relax(&mut self) -> Result<(), HwError> {
         self.rig.relax()
-    }
-
-    fn pwm_timing(&self) -> PwmTiming {
-        self.rig.pwm_timing()
     }
 
     fn kind(&self) -> HardwareKind {

@@ -4,7 +4,6 @@ use super::bus::{SimBus, SimI2c, SimSpi};
 use super::faults::Fault;
 use super::world::SimWorld;
 use crate::config::HardwareConfig;
-use crate::drivers::PwmTiming;
 use crate::error::{HwError, InitError};
 use crate::hardware::{HardwareKind, RobotHardware};
 use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
@@ -18,16 +17,23 @@ pub struct SimHardware {
 
 impl SimHardware {
     /// Validates `config`, powers up a [`SimWorld`] from it and initialises the drivers on it.
-    pub fn new(config: &HardwareConfig) -> Result<Self, InitError> {
+    /// `prescale`: the caller (the robot) computes it from the calibrated oscillator in its
+    /// `[control.pwm]` table, `round(osc / (4096 · f)) − 1` (121 for 25 MHz and 50 Hz).
+    pub fn new(config: &HardwareConfig, prescale: u8) -> Result<Self, InitError> {
         config.validate().map_err(InitError::Config)?;
-        Self::with_world(SimWorld::new(config), config)
+        Self::with_world(SimWorld::new(config), config, prescale)
     }
 
     /// Runs the drivers configured by `config` on a world you built (e.g. with faults already
-    /// injected, or a sim oscillator that differs from the calibration).
-    pub fn with_world(world: SimWorld, config: &HardwareConfig) -> Result<Self, InitError> {
+    /// injected, or a sim oscillator that differs from the calibration). `prescale` as in
+    /// [`SimHardware::new`].
+    pub fn with_world(
+        world: SimWorld,
+        config: &HardwareConfig,
+        prescale: u8,
+    ) -> Result<Self, InitError> {
         let bus = SimBus::new(world);
-        let mut rig = Rig::new(bus.i2c(), bus.spi(), config)?;
+        let mut rig = Rig::new(bus.i2c(), bus.spi(), config, prescale)?;
         rig.init()?;
         Ok(SimHardware { rig, bus })
     }
@@ -57,10 +63,6 @@ impl RobotHardware for SimHardware {
 
     fn relax(&mut self) -> Result<(), HwError> {
         self.rig.relax()
-    }
-
-    fn pwm_timing(&self) -> PwmTiming {
-        self.rig.pwm_timing()
     }
 
     fn kind(&self) -> HardwareKind {
