@@ -173,6 +173,7 @@ pub mod range {
 
 /// The walking setpoints in force: what the control core follows each tick.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Setpoints {
     pub gait: Gait,
     /// Stride frequency, Hz, 0.0 to 3.0.

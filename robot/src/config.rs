@@ -4,8 +4,16 @@
 
 use crate::core::config::{parse_toml, ConfigError};
 use crate::core::ControlConfig;
+use crate::node::ZenohSettings;
+use crate::safety::SafetyConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use stoch_hardware::HardwareConfig;
+use stoch_protocol::Setpoints;
+
+/// The commented default configuration (`stoch-robot --print-default-config`). A test checks
+/// that it parses to exactly [`RobotConfig::default`], so the two cannot drift apart.
+pub const DEFAULT_CONFIG_TOML: &str = include_str!("../default-config.toml");
 
 /// The whole file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -15,7 +23,33 @@ pub struct RobotConfig {
     pub robot_id: String,
     /// Control loop rate, Hz, 10 to 1000.
     pub rate_hz: f64,
+    /// Real-time priority and locked memory for the loop thread, where permitted.
+    pub realtime: RealtimeConfig,
+    /// The setpoints in force at start-up.
+    pub setpoints: Setpoints,
     pub control: ControlConfig,
+    pub safety: SafetyConfig,
+    pub hardware: HardwareConfig,
+    pub zenoh: ZenohSettings,
+}
+
+/// `[realtime]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RealtimeConfig {
+    /// Try SCHED_FIFO and mlockall (logged and skipped when not permitted).
+    pub enabled: bool,
+    /// SCHED_FIFO priority of the loop thread, 1 to 99.
+    pub priority: i32,
+}
+
+impl Default for RealtimeConfig {
+    fn default() -> Self {
+        RealtimeConfig {
+            enabled: true,
+            priority: 80,
+        }
+    }
 }
 
 impl Default for RobotConfig {
@@ -23,7 +57,12 @@ impl Default for RobotConfig {
         RobotConfig {
             robot_id: "stoch".into(),
             rate_hz: 50.0,
+            realtime: RealtimeConfig::default(),
+            setpoints: Setpoints::default(),
             control: ControlConfig::default(),
+            safety: SafetyConfig::default(),
+            hardware: HardwareConfig::default(),
+            zenoh: ZenohSettings::default(),
         }
     }
 }
@@ -52,6 +91,33 @@ impl RobotConfig {
                 "a loop rate from 10 to 1000 Hz",
             ));
         }
-        self.control.validate("control.")
+        if let Err(e) = stoch_protocol::validate_robot_id(&self.robot_id) {
+            return Err(ConfigError::invalid(
+                "robot_id",
+                format!("\"{}\"", self.robot_id),
+                &e.to_string(),
+            ));
+        }
+        if !(1..=99).contains(&self.realtime.priority) {
+            return Err(ConfigError::invalid(
+                "realtime.priority",
+                self.realtime.priority,
+                "a SCHED_FIFO priority from 1 to 99",
+            ));
+        }
+        if let Err(e) = self.setpoints.validate() {
+            return Err(ConfigError {
+                key: format!("setpoints.{}", e.key().trim_start_matches("cmd/")),
+                message: e.to_string(),
+            });
+        }
+        self.control.validate("control.")?;
+        self.safety
+            .validate(self.control.limits.servo_max_speed_deg_s)?;
+        self.hardware.validate().map_err(|message| ConfigError {
+            key: "hardware".into(),
+            message,
+        })?;
+        self.zenoh.validate()
     }
 }

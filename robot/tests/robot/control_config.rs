@@ -135,3 +135,44 @@ fn the_standing_pose_maps_to_neutral_pulses() {
     }
     assert_eq!(c.params().pwm.counts(1500.0), 307);
 }
+
+#[test]
+fn the_printed_default_configuration_is_the_default() {
+    let parsed = RobotConfig::from_toml(stoch_robot::config::DEFAULT_CONFIG_TOML)
+        .expect("the shipped default parses");
+    assert_eq!(parsed, RobotConfig::default());
+    assert!(
+        stoch_robot::config::DEFAULT_CONFIG_TOML
+            .lines()
+            .filter(|l| l.starts_with('#'))
+            .count()
+            > 20,
+        "it is commented"
+    );
+}
+
+#[test]
+fn robot_sections_are_validated_with_their_keys() {
+    let message = error_of("robot_id = \"Stoch!\"\n");
+    assert!(message.contains("robot_id"), "{message}");
+    let message = error_of("[safety]\nstand_after_s = -1\n");
+    assert!(
+        message.contains("safety.stand_after_s") && message.contains("-1"),
+        "{message}"
+    );
+    let message = error_of("[zenoh]\nlisten = [\"carrier-pigeon\"]\n");
+    assert!(
+        message.contains("zenoh.listen") && message.contains("carrier-pigeon"),
+        "{message}"
+    );
+    let message = error_of("[setpoints]\nfrequency_hz = 9\n");
+    assert!(
+        message.contains("setpoints.frequency") && message.contains("9"),
+        "{message}"
+    );
+    let message = error_of("[hardware.servo_board]\noscillator_hz = 25e6\n");
+    assert!(
+        message.contains("hardware.servo_board") && message.contains("oscillator_hz"),
+        "{message}"
+    );
+}

@@ -1,0 +1,476 @@
+//! One tick of the robot, in a fixed order: read sensors, take the latest setpoints, safety and
+//! watchdog, controller step, limits, write servos, push telemetry.
+
+use super::health::Histogram;
+use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
+use super::record::{LoopStatus, TickRecord};
+use crate::core::params::ControlParams;
+use crate::core::{Controller, LegJoints, LEG_COUNT};
+use crate::safety::modes::ModeInputs;
+use crate::safety::ramp::Pose;
+use crate::safety::{
+    Actuation, FaultMonitor, LoopEvent, ModeMachine, OperatorWatchdog, SafetyConfig,
+};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
+use stoch_protocol::telemetry::{JointSample, LoopHealth};
+use stoch_protocol::Mode;
+
+/// An event with the tick and time it happened at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StampedEvent {
+    pub tick: u64,
+    pub stamp_ns: u64,
+    pub event: LoopEvent,
+}
+
+/// The loop's ends of its channels.
+pub struct LoopChannels {
+    pub mailbox: MailboxReader,
+    pub records: rtrb::Producer<TickRecord>,
+    pub events: rtrb::Producer<StampedEvent>,
+    pub shutdown: Arc<AtomicBool>,
+    pub telemetry_drops: Arc<AtomicU64>,
+    /// The network thread to wake after pushing (unpark is a futex wake, no lock).
+    pub wake: Option<std::thread::Thread>,
+}
+
+/// The network side's ends.
+pub struct LoopEnds {
+    pub mailbox: MailboxWriter,
+    pub records: rtrb::Consumer<TickRecord>,
+    pub events: rtrb::Consumer<StampedEvent>,
+    pub shutdown: Arc<AtomicBool>,
+    pub telemetry_drops: Arc<AtomicU64>,
+}
+
+/// Telemetry ring length: 5 s at 50 Hz, half a second at 1 kHz.
+pub const RECORD_RING: usize = 512;
+const EVENT_RING: usize = 256;
+
+/// Creates the channels between a loop and its network side.
+pub fn channels(initial: DesiredState) -> (LoopChannels, LoopEnds) {
+    let (mailbox_writer, mailbox_reader) = mailbox(initial);
+    let (record_tx, record_rx) = rtrb::RingBuffer::new(RECORD_RING);
+    let (event_tx, event_rx) = rtrb::RingBuffer::new(EVENT_RING);
+    let shutdown = Arc::new(AtomicBool::new(false));
+    let drops = Arc::new(AtomicU64::new(0));
+    let loop_side = LoopChannels {
+        mailbox: mailbox_reader,
+        records: record_tx,
+        events: event_tx,
+        shutdown: shutdown.clone(),
+        telemetry_drops: drops.clone(),
+        wake: None,
+    };
+    let net_side = LoopEnds {
+        mailbox: mailbox_writer,
+        records: record_rx,
+        events: event_rx,
+        shutdown,
+        telemetry_drops: drops,
+    };
+    (loop_side, net_side)
+}
+
+/// When a tick runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TickTiming {
+    /// Monotonic wake-up time, ns: the telemetry stamp.
+    pub now_ns: u64,
+    /// Time since the previous tick's deadline, s (a period, or more after skipped ticks).
+    pub dt_s: f64,
+}
+
+/// Events of one tick, gathered without allocating.
+struct EventBuffer {
+    events: [Option<LoopEvent>; 32],
+    len: usize,
+}
+
+impl EventBuffer {
+    fn new() -> Self {
+        EventBuffer {
+            events: [None; 32],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, event: LoopEvent) {
+        if let Some(slot) = self.events.get_mut(self.len) {
+            *slot = Some(event);
+            self.len += 1;
+        }
+    }
+}
+
+/// Loop timing kept for `telemetry/loop` and the benchmark.
+#[derive(Clone, Debug, Default)]
+pub struct LoopStats {
+    pub lateness: Histogram,
+    pub compute: Histogram,
+    pub lateness_total: Histogram,
+    pub compute_total: Histogram,
+    pub overruns: u64,
+    pub missed_ticks: u64,
+}
+
+/// The robot's control loop.
+pub struct ControlLoop {
+    hardware: Box<dyn RobotHardware>,
+    controller: Controller,
+    modes: ModeMachine,
+    watchdog: OperatorWatchdog,
+    faults: FaultMonitor,
+    channels: LoopChannels,
+    readings: SensorReadings,
+    last_commanded: Option<Pose>,
+    last_mode_seq: u64,
+    tick: u64,
+    start_ns: Option<u64>,
+    rate_hz: f64,
+    health_every_ticks: u64,
+    pub stats: LoopStats,
+}
+
+fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
+    let joints = &readings.joints;
+    joints.iter().all(|j| j.valid).then(|| {
+        std::array::from_fn(|leg| {
+            LegJoints::new(joints[2 * leg].angle_rad, joints[2 * leg + 1].angle_rad)
+        })
+    })
+}
+
+fn flatten(pose: &Pose) -> [f64; JOINT_COUNT] {
+    std::array::from_fn(|j| pose[j / 2].as_array()[j % 2])
+}
+
+impl ControlLoop {
+    pub fn new(
+        controller: Controller,
+        safety: &SafetyConfig,
+        rate_hz: f64,
+        hardware: Box<dyn RobotHardware>,
+        channels: LoopChannels,
+    ) -> Self {
+        let mut modes = ModeMachine::new(safety);
+        if safety.start_mode == stoch_protocol::status::RobotMode::Stand {
+            modes.queue_start_request(Mode::Stand);
+        }
+        ControlLoop {
+            hardware,
+            controller,
+            modes,
+            watchdog: OperatorWatchdog::new(safety.stand_after_s, safety.sit_after_s),
+            faults: FaultMonitor::new(safety),
+            channels,
+            readings: SensorReadings::default(),
+            last_commanded: None,
+            last_mode_seq: 0,
+            tick: 0,
+            start_ns: None,
+            rate_hz,
+            health_every_ticks: (rate_hz / 2.0).round().max(1.0) as u64,
+            stats: LoopStats::default(),
+        }
+    }
+
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+
+    pub fn params(&self) -> &ControlParams {
+        self.controller.params()
+    }
+
+    /// Sets the thread to wake after each tick's telemetry push.
+    pub fn set_wake(&mut self, thread: std::thread::Thread) {
+        self.channels.wake = Some(thread);
+    }
+
+    pub fn shutdown_flag(&self) -> Arc<AtomicBool> {
+        self.channels.shutdown.clone()
+    }
+
+    /// Runs one tick; returns false once a requested shutdown has brought the robot to relax.
+    pub fn tick(&mut self, timing: TickTiming) -> bool {
+        self.tick += 1;
+        let start_ns = *self.start_ns.get_or_insert(timing.now_ns);
+        let now_s = timing.now_ns.saturating_sub(start_ns) as f64 * 1e-9;
+        let mut events = EventBuffer::new();
+
+        let report = self.hardware.read_sensors(timing.dt_s, &mut self.readings);
+        self.faults.on_read(&report, &mut |e| events.push(e));
+
+        let desired = self.channels.mailbox.latest();
+        let request = if desired.mode_request_seq != self.last_mode_seq {
+            self.last_mode_seq = desired.mode_request_seq;
+            desired.mode_request
+        } else {
+            self.modes.take_start_request()
+        };
+
+        let watchdog_before = self.watchdog.state();
+        let watchdog = self
+            .watchdog
+            .update(now_s, desired.heartbeats, desired.operator_token);
+        if watchdog != watchdog_before {
+            events.push(LoopEvent::Watchdog {
+                from: watchdog_before,
+                to: watchdog,
+            });
+        }
+        let measured = measured_pose(&self.readings);
+        let inputs = ModeInputs {
+            now_s,
+            dt_s: timing.dt_s,
+            request,
+            setpoints: desired.setpoints,
+            measured,
+            watchdog,
+            faults: self.faults.active(),
+            new_faults: self.faults.take_raised(),
+            shutdown: self.channels.shutdown.load(Ordering::Relaxed),
+        };
+        let actuation = self
+            .modes
+            .tick(&inputs, &mut self.controller, &mut |e| events.push(e));
+
+        let (commanded, limited) = match actuation {
+            Actuation::Off => (None, [false; JOINT_COUNT]),
+            Actuation::Pose(target) => {
+                let (pose, limited) = self.limit_gate(&target, measured, timing.dt_s);
+                (Some(pose), limited)
+            }
+        };
+        self.actuate(commanded.as_ref(), &mut events);
+        let commanded_flat = commanded.as_ref().map(flatten);
+        self.faults.on_tracking(
+            commanded_flat.as_ref(),
+            &self.readings.joints,
+            timing.dt_s,
+            &mut |e| events.push(e),
+        );
+        self.hardware.advance_simulation(timing.dt_s);
+        self.last_commanded = commanded;
+
+        let status = LoopStatus {
+            mode: self.modes.mode(),
+            estop_latched: self.modes.estop_latched(),
+            setpoints: desired.setpoints,
+            faults: self.faults.active(),
+            watchdog,
+            command_seq: desired.command_seq,
+            command_received_ns: desired.command_received_ns,
+        };
+        self.push_record(
+            timing.now_ns,
+            actuation,
+            commanded.as_ref(),
+            &limited,
+            status,
+        );
+        self.push_events(timing.now_ns, &events);
+        if let Some(thread) = &self.channels.wake {
+            thread.unpark();
+        }
+        !(inputs.shutdown && self.modes.is_relaxed())
+    }
+
+    /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
+    fn limit_gate(
+        &self,
+        target: &Pose,
+        measured: Option<Pose>,
+        dt_s: f64,
+    ) -> (Pose, [bool; JOINT_COUNT]) {
+        let limits = &self.controller.params().limits;
+        let previous = self.last_commanded.or(measured).unwrap_or(*target);
+        let mut flags = [false; JOINT_COUNT];
+        let pose = std::array::from_fn(|leg| {
+            let out = limits.apply(target[leg], previous[leg], dt_s);
+            let limited = out.joint_limited || out.rate_limited;
+            flags[2 * leg] = limited;
+            flags[2 * leg + 1] = limited;
+            out.joints
+        });
+        (pose, flags)
+    }
+
+    /// Writes the servos (or relaxes them), retrying a failed transaction once.
+    fn actuate(&mut self, commanded: Option<&Pose>, events: &mut EventBuffer) {
+        let counts = commanded.map(|pose| self.counts_for(pose));
+        let attempt = |hw: &mut Box<dyn RobotHardware>| match &counts {
+            Some(c) => hw.write_servo_counts(c).is_ok(),
+            None => hw.relax().is_ok(),
+        };
+        let ok = attempt(&mut self.hardware) || attempt(&mut self.hardware);
+        let attempts = if ok { 1 } else { 2 };
+        self.faults
+            .on_servo_write(attempts, ok, &mut |e| events.push(e));
+    }
+
+    fn counts_for(&self, pose: &Pose) -> [u16; JOINT_COUNT] {
+        let p = self.controller.params();
+        std::array::from_fn(|j| {
+            p.pwm
+                .counts(p.servos[j].pulse_us(pose[j / 2].as_array()[j % 2]))
+        })
+    }
+
+    fn push_record(
+        &mut self,
+        stamp_ns: u64,
+        actuation: Actuation,
+        commanded: Option<&Pose>,
+        limited: &[bool; JOINT_COUNT],
+        status: LoopStatus,
+    ) {
+        let mut record = TickRecord {
+            tick: self.tick,
+            stamp_ns,
+            status,
+            ..TickRecord::default()
+        };
+        self.fill_joints(&mut record, actuation, commanded, limited);
+        self.fill_cpg(&mut record);
+        self.fill_sensors(&mut record);
+        if self.tick.is_multiple_of(self.health_every_ticks) {
+            record.health = Some(self.health(stamp_ns));
+        }
+        if self.channels.records.push(record).is_err() {
+            self.channels
+                .telemetry_drops
+                .fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    fn fill_joints(
+        &self,
+        record: &mut TickRecord,
+        actuation: Actuation,
+        commanded: Option<&Pose>,
+        limited: &[bool; JOINT_COUNT],
+    ) {
+        let p = self.controller.params();
+        let target = match actuation {
+            Actuation::Pose(pose) => Some(flatten(&pose)),
+            Actuation::Off => None,
+        };
+        let commanded = commanded.map(flatten);
+        record.joints.tick = self.tick;
+        record.joints.stamp_ns = record.stamp_ns;
+        for (j, sample) in record.joints.joints.iter_mut().enumerate() {
+            let measured_rad = self.readings.joints[j].angle_rad;
+            let commanded_rad = commanded.map_or(measured_rad, |c| c[j]);
+            *sample = JointSample {
+                target_rad: target.map_or(measured_rad, |t| t[j]),
+                commanded_rad,
+                measured_rad,
+                pulse_us: if commanded.is_some() {
+                    p.servos[j].pulse_us(commanded_rad)
+                } else {
+                    0.0
+                },
+                limited: limited[j],
+            };
+        }
+    }
+
+    fn fill_cpg(&self, record: &mut TickRecord) {
+        let out = self.controller.output();
+        let cpg = &mut record.cpg;
+        cpg.tick = self.tick;
+        cpg.stamp_ns = record.stamp_ns;
+        cpg.gait = out.setpoints.gait;
+        let walking = self.modes.mode() == stoch_protocol::status::RobotMode::Walk;
+        cpg.omega_rad_s = if walking { out.omega_rad_s } else { 0.0 };
+        cpg.omega_desired_rad_s = if walking {
+            out.omega_desired_rad_s
+        } else {
+            0.0
+        };
+        cpg.amplitude = out.setpoints.amplitude;
+        for (leg, l) in out.legs.iter().enumerate().take(LEG_COUNT) {
+            cpg.phase_rad[leg] = l.phase_rad;
+            cpg.offset_rad[leg] = l.offset_rad;
+            cpg.turn_alpha[leg] = l.turn_alpha;
+            cpg.foot_x_m[leg] = l.commanded_foot.x_m;
+            cpg.foot_y_m[leg] = l.commanded_foot.y_m;
+            cpg.foot_target_x_m[leg] = l.desired_foot.x_m;
+            cpg.foot_target_y_m[leg] = l.desired_foot.y_m;
+            cpg.reach_clamped[leg] = l.flags.reach_clamped;
+            cpg.speed_scaled[leg] = l.flags.speed_scaled;
+        }
+        if let Some(pose) = &self.last_commanded {
+            let kin = &self.controller.params().kinematics;
+            for (leg, joints) in pose.iter().enumerate() {
+                let foot = kin.forward(*joints);
+                cpg.foot_x_m[leg] = foot.x_m;
+                cpg.foot_y_m[leg] = foot.y_m;
+            }
+        }
+    }
+
+    fn fill_sensors(&self, record: &mut TickRecord) {
+        let imu = &self.readings.imu;
+        let frame = &mut record.imu;
+        frame.tick = self.tick;
+        frame.stamp_ns = record.stamp_ns;
+        frame.accel_m_s2 = imu.accel_mps2;
+        frame.gyro_rad_s = imu.gyro_rad_s;
+        frame.mag_ut = imu.mag_ut;
+        frame.roll_rad = imu.roll_rad;
+        frame.pitch_rad = imu.pitch_rad;
+        frame.yaw_rad = imu.yaw_rad;
+        frame.valid = imu.valid;
+        record.limits.tick = self.tick;
+        record.limits.stamp_ns = record.stamp_ns;
+        for (j, limit) in self.readings.limits.iter().enumerate() {
+            record.limits.pressed[j] = limit.pressed;
+            record.limits.voltage_v[j] = limit.voltage_v;
+        }
+    }
+
+    /// Loop health over the window since the last report; clears the window.
+    fn health(&mut self, stamp_ns: u64) -> LoopHealth {
+        let s = &mut self.stats;
+        let health = LoopHealth {
+            tick: self.tick,
+            stamp_ns,
+            rate_hz: self.rate_hz,
+            lateness_p50_us: s.lateness.quantile_us(0.5),
+            lateness_p99_us: s.lateness.quantile_us(0.99),
+            lateness_max_us: s.lateness.max_us(),
+            compute_p50_us: s.compute.quantile_us(0.5),
+            compute_p99_us: s.compute.quantile_us(0.99),
+            compute_max_us: s.compute.max_us(),
+            ticks: self.tick,
+            overruns: s.overruns,
+            missed_ticks: s.missed_ticks,
+            i2c_errors: self.faults.i2c_errors,
+            spi_errors: self.faults.spi_errors,
+            telemetry_drops: self.channels.telemetry_drops.load(Ordering::Relaxed),
+        };
+        s.lateness.clear();
+        s.compute.clear();
+        health
+    }
+
+    fn push_events(&mut self, stamp_ns: u64, events: &EventBuffer) {
+        for event in events.events[..events.len].iter().flatten() {
+            let stamped = StampedEvent {
+                tick: self.tick,
+                stamp_ns,
+                event: *event,
+            };
+            if self.channels.events.push(stamped).is_err() {
+                self.channels
+                    .telemetry_drops
+                    .fetch_add(1, Ordering::Relaxed);
+            }
+        }
+    }
+}

@@ -1,0 +1,168 @@
+use crate::alloc_counter::allocations_on_this_thread;
+use crate::loop_rig::LoopRig;
+use stoch_hardware::sim::Fault;
+use stoch_protocol::status::{RobotMode, Watchdog};
+use stoch_protocol::Mode;
+use stoch_robot::safety::{FaultCode, LoopEvent, ModeReason, OperatorToken};
+
+#[test]
+fn a_frozen_operator_makes_the_robot_stand_then_sit() {
+    let mut rig = LoopRig::new().walking();
+    rig.run(50);
+    rig.heartbeats(None);
+    let start = rig.records.len();
+    rig.run_until(100, |r| r.status.watchdog == Watchdog::OperatorLostStand);
+    let lost_after_s = (rig.records.len() - start) as f64 * crate::loop_rig::DT_S;
+    assert!(
+        (0.45..=0.56).contains(&lost_after_s),
+        "stand stage after {lost_after_s} s"
+    );
+    assert!(rig.saw(|e| matches!(
+        e,
+        LoopEvent::Watchdog {
+            to: Watchdog::OperatorLostStand,
+            ..
+        }
+    )));
+    rig.run_until(400, |r| r.status.mode == RobotMode::Stand);
+    assert!(rig.saw(|e| matches!(
+        e,
+        LoopEvent::ModeChanged {
+            to: RobotMode::Stand,
+            reason: ModeReason::Sequence,
+            ..
+        }
+    )));
+    rig.run_until(600, |r| r.status.watchdog == Watchdog::OperatorLostSit);
+    let sit_after_s = (rig.records.len() - start) as f64 * crate::loop_rig::DT_S;
+    assert!(
+        (9.9..=10.1).contains(&sit_after_s),
+        "sit stage after {sit_after_s} s"
+    );
+    rig.run_until(400, |r| r.status.mode == RobotMode::Relax);
+    // A new operator is accepted afterwards.
+    rig.heartbeats(Some(5));
+    rig.run(2);
+    assert_eq!(rig.watchdog(), Watchdog::Ok);
+    rig.mode(Mode::Walk);
+    rig.run_until(600, |r| r.status.mode == RobotMode::Walk);
+}
+
+#[test]
+fn a_vanished_operator_token_stops_stepping_at_once() {
+    let mut rig = LoopRig::new().walking();
+    rig.run(50);
+    rig.token(OperatorToken::Gone);
+    rig.run(1);
+    assert_eq!(rig.watchdog(), Watchdog::OperatorLostStand);
+    rig.run(5);
+    assert!(rig.last().cpg.omega_desired_rad_s == 0.0 || rig.current_mode() != RobotMode::Walk);
+}
+
+#[test]
+fn a_dead_servo_board_leads_to_estop_after_retries() {
+    let mut rig = LoopRig::new().walking();
+    rig.run(10);
+    rig.inject(Fault::I2cNack { address: 0x40 });
+    rig.run(4);
+    assert_eq!(
+        rig.current_mode(),
+        RobotMode::Walk,
+        "a few failures are retried, not fatal"
+    );
+    // The fifth failed write (each retried once) raises the fault; the next tick is an e-stop.
+    rig.run(2);
+    assert_eq!(rig.current_mode(), RobotMode::Estop);
+    assert!(rig.last().status.faults.contains(FaultCode::ServoBoard));
+    assert!(rig.saw(|e| matches!(e, LoopEvent::FaultRaised(FaultCode::ServoBoard))));
+    rig.run(30);
+    let health = rig
+        .records
+        .iter()
+        .rev()
+        .find_map(|r| r.health)
+        .expect("loop health");
+    assert!(
+        health.i2c_errors >= 10,
+        "every failed attempt is counted: {}",
+        health.i2c_errors
+    );
+    rig.clear(Fault::I2cNack { address: 0x40 });
+    rig.run(2);
+    assert!(
+        !rig.last().status.faults.contains(FaultCode::ServoBoard),
+        "cleared once writes succeed"
+    );
+    assert_eq!(rig.current_mode(), RobotMode::Estop, "still latched");
+    rig.mode(Mode::Reset);
+    rig.run(1);
+    assert_eq!(rig.current_mode(), RobotMode::Relax);
+}
+
+#[test]
+fn an_encoder_parity_error_is_a_fault_of_that_joint_only() {
+    let mut rig = LoopRig::new().walking();
+    rig.inject(Fault::EncoderParity { joint: 3 });
+    rig.run(5);
+    let faults = rig.last().status.faults;
+    assert!(faults.contains(FaultCode::Encoder(3)));
+    assert_eq!(faults.iter().count(), 1, "{faults:?}");
+    assert_eq!(rig.current_mode(), RobotMode::Walk, "walking goes on");
+    rig.clear(Fault::EncoderParity { joint: 3 });
+    rig.run(5);
+    assert!(rig.saw(|e| matches!(e, LoopEvent::FaultCleared(FaultCode::Encoder(3)))));
+    assert!(rig.last().status.faults.is_empty());
+}
+
+#[test]
+fn a_stuck_joint_stops_stepping_and_forbids_walking() {
+    let mut rig = LoopRig::new().walking();
+    rig.run(50);
+    rig.inject(Fault::StuckJoint {
+        joint: 2,
+        angle_rad: 0.3,
+    });
+    rig.run_until(100, |r| r.status.faults.contains(FaultCode::StuckJoint(2)));
+    rig.run_until(400, |r| r.status.mode == RobotMode::Stand);
+    rig.mode(Mode::Walk);
+    rig.run(3);
+    assert_eq!(rig.current_mode(), RobotMode::Stand);
+}
+
+#[test]
+fn imu_loss_is_reported_and_walking_goes_on() {
+    let mut rig = LoopRig::new().walking();
+    rig.inject(Fault::ImuLoss);
+    rig.run(10);
+    assert!(rig.last().status.faults.contains(FaultCode::ImuLost));
+    assert!(!rig.last().imu.valid);
+    assert_eq!(rig.current_mode(), RobotMode::Walk);
+    rig.clear(Fault::ImuLoss);
+    rig.run(20);
+    assert!(!rig.last().status.faults.contains(FaultCode::ImuLost));
+}
+
+#[test]
+fn i2c_errors_are_counted_in_loop_health() {
+    let mut rig = LoopRig::new().walking();
+    rig.inject(Fault::I2cTimeout { address: 0x68 });
+    rig.run(60);
+    let health = rig
+        .records
+        .iter()
+        .rev()
+        .find_map(|r| r.health)
+        .expect("health");
+    assert!(health.i2c_errors > 0);
+}
+
+#[test]
+fn a_loop_tick_allocates_nothing_in_steady_state() {
+    let mut rig = LoopRig::new().walking();
+    rig.run(100);
+    rig.records.reserve(1000);
+    rig.events.reserve(1000);
+    let before = allocations_on_this_thread();
+    rig.run(500);
+    assert_eq!(allocations_on_this_thread() - before, 0);
+}
