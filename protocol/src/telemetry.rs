@@ -161,6 +161,11 @@ pub struct CpgFrame {
     pub reach_clamped: [bool; 4],
     /// The foot's motion was slowed to respect the servo speed limit this tick.
     pub speed_scaled: [bool; 4],
+    /// Commands (other than heartbeats) the robot had accepted when this tick read its
+    /// mailbox, and when the last of them arrived (monotonic ns, same clock as `stamp_ns`):
+    /// the first frame whose `command_seq` counts a command is the tick that applied it.
+    pub command_seq: u64,
+    pub command_received_ns: u64,
 }
 
 /// `telemetry/imu`, every tick.

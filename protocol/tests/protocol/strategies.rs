@@ -54,9 +54,11 @@ pub fn cpg() -> impl Strategy<Value = CpgFrame> {
     let flags = (
         prop::array::uniform4(any::<bool>()),
         prop::array::uniform4(any::<bool>()),
+        any::<u64>(),
+        any::<u64>(),
     );
     (head, arrays, flags).prop_map(
-        |((tick, stamp_ns, gait, w, wd, a), (p, o, t, x, y, tx, ty), (rc, ss))| CpgFrame {
+        |((tick, stamp_ns, gait, w, wd, a), (p, o, t, x, y, tx, ty), (rc, ss, cs, cr))| CpgFrame {
             tick,
             stamp_ns,
             gait,
@@ -72,6 +74,8 @@ pub fn cpg() -> impl Strategy<Value = CpgFrame> {
             foot_target_y_m: ty,
             reach_clamped: rc,
             speed_scaled: ss,
+            command_seq: cs,
+            command_received_ns: cr,
         },
     )
 }

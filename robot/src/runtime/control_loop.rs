@@ -336,6 +336,8 @@ impl ControlLoop {
         };
         self.fill_joints(&mut record, actuation, commanded, limited);
         self.fill_cpg(&mut record);
+        record.cpg.command_seq = status.command_seq;
+        record.cpg.command_received_ns = status.command_received_ns;
         self.fill_sensors(&mut record);
         if self.tick.is_multiple_of(self.health_every_ticks) {
             record.health = Some(self.health(stamp_ns));

@@ -13,6 +13,8 @@ mod loop_scheduler;
 mod plan_script;
 mod safety_properties;
 mod tick_allocations;
+mod zenoh_node;
+mod zenoh_support;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::CountingAllocator = alloc_counter::CountingAllocator;

@@ -1,0 +1,109 @@
+//! Zenoh test plumbing: a unique port and robot id per test, no multicast or gossip
+//! scouting, waiting for the robot's liveliness before the first send, timeouts everywhere.
+
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Duration;
+use stoch_hardware::HardwareKind;
+use stoch_protocol::{Command, Format, Keys};
+use stoch_robot::config::RobotConfig;
+use stoch_robot::launch::{self, RunningRobot};
+use zenoh::Wait;
+
+pub const TIMEOUT: Duration = Duration::from_secs(10);
+
+/// A port nobody is listening on (the OS picks it).
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+/// A robot id no other test uses.
+pub fn unique_id(prefix: &str) -> String {
+    static NEXT: AtomicU32 = AtomicU32::new(0);
+    format!(
+        "{prefix}-{}-{}",
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::SeqCst)
+    )
+}
+
+pub fn robot_config(id: &str, port: u16) -> RobotConfig {
+    let mut config = RobotConfig {
+        robot_id: id.to_string(),
+        ..RobotConfig::default()
+    };
+    config.realtime.enabled = false;
+    config.zenoh.listen = vec![format!("tcp/127.0.0.1:{port}")];
+    config.zenoh.multicast_scouting = false;
+    config.zenoh.gossip_scouting = false;
+    config
+}
+
+pub fn start_robot(config: &RobotConfig) -> RunningRobot {
+    let hardware =
+        launch::open_configured_hardware(config, HardwareKind::Sim).expect("sim hardware");
+    launch::launch(config, HardwareKind::Sim, hardware).expect("the robot starts")
+}
+
+/// A peer session connected to the robot's port only.
+pub fn client(port: u16) -> zenoh::Session {
+    let mut config = zenoh::Config::default();
+    for (key, value) in [
+        ("mode", "\"peer\"".to_string()),
+        ("scouting/multicast/enabled", "false".into()),
+        ("scouting/gossip/enabled", "false".into()),
+        ("listen/endpoints", "[]".into()),
+        ("connect/endpoints", format!("[\"tcp/127.0.0.1:{port}\"]")),
+    ] {
+        config
+            .insert_json5(key, &value)
+            .expect("valid zenoh setting");
+    }
+    zenoh::open(config)
+        .wait()
+        .expect("the client session opens")
+}
+
+/// Blocks until the robot's liveliness token is visible to `session`.
+pub fn wait_for_robot(session: &zenoh::Session, keys: &Keys) {
+    let deadline = std::time::Instant::now() + TIMEOUT;
+    while std::time::Instant::now() < deadline {
+        let replies = session
+            .liveliness()
+            .get(keys.alive())
+            .timeout(Duration::from_millis(500))
+            .wait()
+            .expect("liveliness query");
+        if replies
+            .recv_timeout(Duration::from_millis(600))
+            .ok()
+            .flatten()
+            .is_some()
+        {
+            return;
+        }
+    }
+    panic!("robot {} never appeared", keys.robot_id());
+}
+
+/// Publishes a command in postcard, as the operator does.
+pub fn send(session: &zenoh::Session, keys: &Keys, command: &Command) {
+    let bytes = command.encode(Format::Postcard).expect("encodes");
+    session
+        .put(keys.cmd(command.kind()), bytes)
+        .encoding(command.encoding(Format::Postcard))
+        .wait()
+        .expect("put");
+}
+
+/// Publishes raw bytes with an encoding string to a key.
+pub fn send_raw(session: &zenoh::Session, key: &str, encoding: Option<&str>, bytes: Vec<u8>) {
+    let put = session.put(key, bytes);
+    match encoding {
+        Some(e) => put.encoding(e).wait(),
+        None => put.wait(),
+    }
+    .expect("put");
+}
