@@ -23,6 +23,9 @@ const RING: usize = 700;
 const GAP: Duration = Duration::from_millis(15);
 
 /// Everything the dashboard reacts to.
+// Telemetry frames are plain fixed-size data (a few hundred bytes); the channel is bounded, so
+// keeping them inline costs little and saves an allocation per sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum AppEvent {
     Key(KeyEvent),

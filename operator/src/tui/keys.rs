@@ -90,7 +90,7 @@ pub const HELP: [(&str, &str); 14] = [
     ("1-8", "gait"),
     ("Up/Down", "freq"),
     ("Left/Right", "turn"),
-    ("+/-", "amplitude"),
+    ("+/-", "amp"),
     ("PgUp/PgDn", "height"),
     ("Enter", "walk"),
     ("Space", "stand"),

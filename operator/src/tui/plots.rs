@@ -21,12 +21,17 @@ pub const THIGH_M: f64 = 0.12;
 pub const SHANK_M: f64 = 0.12;
 /// Hip x of the fore and hind legs in the side view, m.
 const HIP_X: [f64; 4] = [0.15, 0.15, -0.15, -0.15];
-/// A foot lower than its lowest point in the window plus this is on the ground.
-const STANCE_BAND_M: f64 = 0.008;
+/// A foot moving less than this between two samples counts as standing, m.
+const STILL_M: f64 = 1e-5;
 const LEG_NAMES: [&str; 4] = ["FL", "FR", "HL", "HR"];
 
+/// Knee and foot positions relative to the hip, m.
+type Stick = ((f64, f64), (f64, f64));
+/// A chart series: name, colour, (t, value) points.
+type Series = (String, Color, Vec<(f64, f64)>);
+
 fn leg_color(leg: usize) -> Color {
-    if leg % 2 == 0 {
+    if leg.is_multiple_of(2) {
         Color::Cyan
     } else {
         Color::Magenta
@@ -39,7 +44,7 @@ fn block(title: String) -> Block<'static> {
 
 /// Knee and foot positions of a leg with hip at the origin, from the hip angle and the shank's
 /// absolute angle (both from the downward vertical, positive towards +x).
-pub fn stick(hip_rad: f64, shank_rad: f64) -> ((f64, f64), (f64, f64)) {
+pub fn stick(hip_rad: f64, shank_rad: f64) -> Stick {
     let knee = (THIGH_M * hip_rad.sin(), -THIGH_M * hip_rad.cos());
     let foot = (
         knee.0 + SHANK_M * shank_rad.sin(),
@@ -49,26 +54,30 @@ pub fn stick(hip_rad: f64, shank_rad: f64) -> ((f64, f64), (f64, f64)) {
 }
 
 /// Per leg and per column of the timeline: `None` no data, `Some(true)` stance, `Some(false)`
-/// swing. Columns run from `now - GAIT_WINDOW` to `now`.
+/// swing. Columns run from `now - GAIT_WINDOW` to `now`. A foot is in stance while it moves
+/// backwards relative to the hip (forwards when the amplitude is negative), or does not move:
+/// this follows whatever trajectory the robot runs (with the default one it gives the duty
+/// factor of 0.57).
 pub fn footfalls(app: &App, columns: usize) -> [Vec<Option<bool>>; 4] {
     let mut out: [Vec<Option<bool>>; 4] = std::array::from_fn(|_| vec![None; columns]);
     if columns == 0 {
         return out;
     }
     let start = app.now.saturating_sub(GAIT_WINDOW);
-    let mut lowest = [f64::INFINITY; 4];
-    for (_, feet) in app.foot_history.since(app.now.saturating_sub(HISTORY)) {
-        for (leg, (_, y)) in feet.iter().enumerate() {
-            lowest[leg] = lowest[leg].min(*y);
-        }
-    }
+    let backwards = app.cpg.is_some_and(|c| c.amplitude < 0.0);
     let span = GAIT_WINDOW.as_secs_f64();
+    let mut previous: Option<&[(f64, f64); 4]> = None;
     for (t, feet) in app.foot_history.since(start) {
-        let f = (t.saturating_sub(start)).as_secs_f64() / span;
-        let col = ((f * columns as f64) as usize).min(columns - 1);
-        for (leg, (_, y)) in feet.iter().enumerate() {
-            out[leg][col] = Some(*y < lowest[leg] + STANCE_BAND_M);
+        if let Some(prev) = previous {
+            let f = (t.saturating_sub(start)).as_secs_f64() / span;
+            let col = ((f * columns as f64) as usize).min(columns - 1);
+            for leg in 0..4 {
+                let dx = feet[leg].0 - prev[leg].0;
+                let dx = if backwards { -dx } else { dx };
+                out[leg][col] = Some(dx < STILL_M);
+            }
         }
+        previous = Some(feet);
     }
     out
 }
@@ -81,7 +90,7 @@ pub fn render_gait(app: &App, frame: &mut Frame, area: Rect) {
             GAIT_WINDOW.as_secs(),
             c.omega_rad_s
         ),
-        None => "gait: footfalls".to_string(),
+        None => "gait: footfalls (no cpg telemetry yet)".to_string(),
     };
     let block = block(title);
     let inner = block.inner(area);
@@ -98,13 +107,13 @@ pub fn render_gait(app: &App, frame: &mut Frame, area: Rect) {
                 None => ' ',
             })
             .collect();
-        let phase = app.cpg.map_or("    ".to_string(), |c| {
-            format!("{:>4.0}", c.phase_rad[leg].to_degrees())
+        let phase = app.cpg.map_or(String::new(), |c| {
+            format!(" {:>4.0}d", c.phase_rad[leg].to_degrees())
         });
         lines.push(Line::from(vec![
             Span::raw(format!("{} ", LEG_NAMES[leg])).bold(),
             Span::styled(bar, Style::new().fg(leg_color(leg))),
-            Span::raw(format!(" {phase}d")),
+            Span::raw(phase),
         ]));
     }
     if inner.height > 4 && columns > 8 {
@@ -118,8 +127,23 @@ pub fn render_gait(app: &App, frame: &mut Frame, area: Rect) {
             .dark_gray(),
         );
     }
-    if app.foot_history.is_empty() {
-        lines.push(Line::from("no cpg telemetry yet").dark_gray());
+    if let (Some(c), true) = (&app.cpg, inner.height >= 9) {
+        for (leg, name) in LEG_NAMES.iter().enumerate() {
+            let flags = match (c.reach_clamped[leg], c.speed_scaled[leg]) {
+                (true, true) => "reach, speed",
+                (true, false) => "reach",
+                (false, true) => "speed",
+                (false, false) => "",
+            };
+            lines.push(Line::from(format!(
+                "{}  offset {:>3.0}d  turn {:.2}  foot {:+.3}, {:+.3} m  {flags}",
+                name,
+                c.offset_rad[leg].to_degrees(),
+                c.turn_alpha[leg],
+                c.foot_x_m[leg],
+                c.foot_y_m[leg]
+            )));
+        }
     }
     frame.render_widget(Paragraph::new(lines), inner);
 }
@@ -138,7 +162,7 @@ pub fn render_feet(app: &App, frame: &mut Frame, area: Rect) {
         .since(trail_since)
         .flat_map(|(_, f)| (0..4).map(move |leg| (HIP_X[leg] + f[leg].0, f[leg].1)))
         .collect();
-    let sticks: Option<[((f64, f64), (f64, f64)); 4]> = app.joints.map(|j| {
+    let sticks: Option<[Stick; 4]> = app.joints.map(|j| {
         std::array::from_fn(|leg| {
             let (hip, shank) = (
                 j.joints[2 * leg].measured_rad,
@@ -149,7 +173,7 @@ pub fn render_feet(app: &App, frame: &mut Frame, area: Rect) {
     });
     let canvas = Canvas::default()
         .block(block(
-            "feet, side view (front to the right): left cyan, right magenta".to_string(),
+            "feet, side view, front right: L cyan, R magenta".to_string(),
         ))
         .marker(Marker::Braille)
         .x_bounds([-0.34, 0.34])
@@ -200,20 +224,21 @@ fn time_axis() -> Axis<'static> {
         .style(Style::new().dark_gray())
 }
 
-fn chart<'a>(
-    title: String,
-    series: &'a [(String, Color, Vec<(f64, f64)>)],
-    unit: &str,
-) -> Chart<'a> {
+/// A time chart; the title names each series in its colour (the legend).
+fn chart(title: String, series: &[Series]) -> Chart<'_> {
     let y = bounds(
         series.iter().flat_map(|(_, _, d)| d.iter().map(|(_, v)| v)),
         10.0,
     );
+    let mut spans = vec![Span::raw(format!(" {title}:")).bold()];
+    for (name, color, _) in series {
+        spans.push(Span::styled(format!(" {name}"), Style::new().fg(*color)));
+    }
+    spans.push(Span::raw(" "));
     let datasets = series
         .iter()
-        .map(|(name, color, data)| {
+        .map(|(_, color, data)| {
             Dataset::default()
-                .name(name.clone())
                 .marker(Marker::Braille)
                 .graph_type(GraphType::Line)
                 .style(Style::new().fg(*color))
@@ -221,12 +246,12 @@ fn chart<'a>(
         })
         .collect();
     Chart::new(datasets)
-        .block(block(title))
+        .block(Block::bordered().title(Line::from(spans)))
         .x_axis(time_axis())
         .y_axis(
             Axis::default()
                 .bounds(y)
-                .labels([format!("{:.0}{unit}", y[0]), format!("{:.0}{unit}", y[1])])
+                .labels([format!("{:.0}", y[0]), format!("{:.0}", y[1])])
                 .style(Style::new().dark_gray()),
         )
 }
@@ -247,19 +272,12 @@ pub fn render_joints(app: &App, frame: &mut Frame, area: Rect) {
     let (hip, knee) = (2 * leg, 2 * leg + 1);
     let series = [
         ("hip target".to_string(), Color::Yellow, pick(hip, false)),
-        ("hip measured".to_string(), Color::LightRed, pick(hip, true)),
+        ("meas.".to_string(), Color::LightRed, pick(hip, true)),
         ("knee target".to_string(), Color::Cyan, pick(knee, false)),
-        (
-            "knee measured".to_string(),
-            Color::LightBlue,
-            pick(knee, true),
-        ),
+        ("meas.".to_string(), Color::LightBlue, pick(knee, true)),
     ];
-    let title = format!(
-        "joints {}: target vs measured, deg (Tab: next leg)",
-        Leg::ALL[leg].name().to_uppercase()
-    );
-    frame.render_widget(chart(title, &series, ""), area);
+    let title = format!("{} deg (Tab)", Leg::ALL[leg].name().to_uppercase());
+    frame.render_widget(chart(title, &series), area);
 }
 
 pub fn render_imu(app: &App, frame: &mut Frame, area: Rect) {
@@ -271,22 +289,34 @@ pub fn render_imu(app: &App, frame: &mut Frame, area: Rect) {
             .map(|(at, rpy)| (at.as_secs_f64() - now, rpy[i].to_degrees()))
             .collect()
     };
+    let now_deg = |f: fn(&stoch_protocol::ImuFrame) -> f64| {
+        app.imu
+            .as_ref()
+            .map_or(String::new(), |i| format!(" {:+.1}", f(i).to_degrees()))
+    };
     let series = [
-        ("roll".to_string(), Color::Red, pick(0)),
-        ("pitch".to_string(), Color::Green, pick(1)),
-        ("yaw".to_string(), Color::Blue, pick(2)),
+        (
+            format!("roll{}", now_deg(|i| i.roll_rad)),
+            Color::Red,
+            pick(0),
+        ),
+        (
+            format!("pitch{}", now_deg(|i| i.pitch_rad)),
+            Color::Green,
+            pick(1),
+        ),
+        (
+            format!("yaw{}", now_deg(|i| i.yaw_rad)),
+            Color::Blue,
+            pick(2),
+        ),
     ];
     let title = match &app.imu {
-        Some(i) => format!(
-            "IMU deg: roll {:+.1} pitch {:+.1} yaw {:+.1}{}",
-            i.roll_rad.to_degrees(),
-            i.pitch_rad.to_degrees(),
-            i.yaw_rad.to_degrees(),
-            if i.valid { "" } else { " INVALID" }
-        ),
-        None => "IMU: no telemetry yet".to_string(),
+        Some(i) if !i.valid => "IMU INVALID, deg",
+        Some(_) => "IMU, deg",
+        None => "IMU (no telemetry yet)",
     };
-    frame.render_widget(chart(title, &series, ""), area);
+    frame.render_widget(chart(title.to_string(), &series), area);
 }
 
 /// Loop health as text; `full` adds compute time, bus errors and the IMU line is left out.
@@ -302,7 +332,7 @@ pub fn loop_lines(app: &App, full: bool) -> Vec<Line<'static>> {
         }
     };
     let p99 = Span::raw(format!(
-        "lateness  p50 {:.0} / p99 {:.0} / max {:.0} us",
+        "lateness  {:.0}/{:.0}/{:.0} us p50/p99/max",
         h.lateness_p50_us, h.lateness_p99_us, h.lateness_max_us
     ));
     let overruns = Line::from(vec![
@@ -318,7 +348,7 @@ pub fn loop_lines(app: &App, full: bool) -> Vec<Line<'static>> {
     if !full {
         let imu = app.imu.map_or(String::new(), |i| {
             format!(
-                "  imu r/p/y {:+.0}/{:+.0}/{:+.0} deg",
+                "  imu {:+.0}/{:+.0}/{:+.0} deg",
                 i.roll_rad.to_degrees(),
                 i.pitch_rad.to_degrees(),
                 i.yaw_rad.to_degrees()
@@ -336,7 +366,7 @@ pub fn loop_lines(app: &App, full: bool) -> Vec<Line<'static>> {
         Line::from(format!("rate      {:.0} Hz, tick {}", h.rate_hz, h.tick)),
         Line::from(p99),
         Line::from(format!(
-            "compute   p99 {:.1} / max {:.1} us",
+            "compute   {:.1}/{:.1} us p99/max",
             h.compute_p99_us, h.compute_max_us
         )),
         overruns,

@@ -38,7 +38,7 @@ pub fn render(app: &App, frame: &mut Frame) {
     };
     let [header, top, middle, chart_row, log, help_area] = Layout::vertical([
         Constraint::Length(1),
-        Constraint::Length(8),
+        Constraint::Length(9),
         Constraint::Min(6),
         Constraint::Length(charts),
         Constraint::Length(if full { 7 } else { 4 }),
@@ -109,11 +109,12 @@ pub fn age(d: Duration) -> String {
 
 fn render_header(app: &App, frame: &mut Frame, area: Rect) {
     let sep = || Span::raw(" | ").dark_gray();
-    let mut spans = vec![
-        Span::raw(" STOCH ").bold().reversed(),
-        Span::raw(format!(" operator {}", app.operator)),
-        sep(),
-    ];
+    let wide = area.width >= 100;
+    let mut spans = vec![Span::raw(" STOCH ").bold().reversed(), Span::raw(" ")];
+    if wide {
+        spans.push(Span::raw(format!("operator {}", app.operator)));
+        spans.push(sep());
+    }
     let alive_count = app.robots.values().filter(|a| **a).count();
     match &app.robot {
         None => spans.push(Span::raw("searching for robots...").yellow()),
@@ -138,7 +139,8 @@ fn render_header(app: &App, frame: &mut Frame, area: Rect) {
     };
     spans.push(Span::styled(text, Style::new().fg(color).bold()));
     if let Some(a) = telemetry_age {
-        spans.push(Span::raw(format!("  telemetry {} ago", age(a))));
+        let label = if wide { "telemetry " } else { "" };
+        spans.push(Span::raw(format!("  {label}{} ago", age(a))));
     }
     let rtt = match (link.rtt, link.rtt_timed_out) {
         (_, true) => "rtt timeout".to_string(),
@@ -146,7 +148,7 @@ fn render_header(app: &App, frame: &mut Frame, area: Rect) {
         (None, false) => "rtt -".to_string(),
     };
     spans.push(Span::raw(format!("  {rtt}")));
-    if let Some((_, sent)) = &app.last_sent {
+    if let (Some((_, sent)), true) = (&app.last_sent, wide) {
         spans.push(sep());
         spans.push(Span::raw(format!("sent {sent}")).dark_gray());
     }
@@ -325,9 +327,9 @@ pub fn help_lines(width: u16) -> Vec<Line<'static>> {
 fn render_selector(app: &App, frame: &mut Frame, area: Rect) {
     let height = u16::try_from(app.robots.len())
         .unwrap_or(u16::MAX)
-        .saturating_add(3);
+        .saturating_add(2);
     let popup = area.centered(
-        Constraint::Length(40),
+        Constraint::Length(46),
         Constraint::Length(height.min(area.height)),
     );
     let items: Vec<ListItem> = app
@@ -351,7 +353,7 @@ fn render_selector(app: &App, frame: &mut Frame, area: Rect) {
         })
         .collect();
     frame.render_widget(Clear, popup);
-    let title = " robots: Up/Down, Enter to drive, o to close ";
+    let title = " robots (Up/Down, Enter: drive, o: close) ";
     frame.render_widget(
         List::new(items).block(Block::bordered().title(title)),
         popup,

@@ -1,2 +1,15 @@
-#[test]
-fn builds() {}
+//! The operator's one integration-test binary (each test binary links zenoh, so there is one).
+//!
+//! Tests that need a robot on the wire use [`fake_robot::FakeRobot`], a wire-level fake (not the
+//! real robot): it speaks the protocol through `stoch-protocol`, nothing more.
+
+mod common;
+mod fake_robot;
+mod fixture;
+mod keys;
+mod record;
+mod reducer;
+mod render;
+mod send;
+mod session;
+mod watch;
