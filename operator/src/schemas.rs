@@ -108,6 +108,14 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                     "speed_scaled",
                     leg_flags("foot slowed for the servo speed limit"),
                 ),
+                (
+                    "command_seq",
+                    int("commands accepted when this tick read its mailbox"),
+                ),
+                (
+                    "command_received_ns",
+                    int("arrival of the last of them, robot monotonic ns"),
+                ),
             ],
         ),
         Schema::Telemetry(TelemetryKind::Imu) => {
