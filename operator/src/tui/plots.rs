@@ -79,6 +79,17 @@ pub fn footfalls(app: &App, columns: usize) -> [Vec<Option<bool>>; 4] {
         }
         previous = Some(feet);
     }
+    // Columns that no sample fell into (arrival jitter) take the state before them.
+    for row in &mut out {
+        let last = row.iter().rposition(Option::is_some).unwrap_or(0);
+        let mut carried = None;
+        for cell in row.iter_mut().take(last) {
+            match cell {
+                Some(_) => carried = *cell,
+                None => *cell = carried,
+            }
+        }
+    }
     out
 }
 

@@ -166,13 +166,11 @@ fn render_setpoints(app: &App, frame: &mut Frame, area: Rect) {
         let show = |s: Option<Setpoints>| s.as_ref().map_or("-".to_string(), f);
         (show(asked), show(force))
     };
-    let mode_force = app.status.as_ref().map_or("-".to_string(), |s| {
-        format!(
-            "{}{}",
-            s.mode,
-            if s.estop_latched { " (latched)" } else { "" }
-        )
-    });
+    // A latched e-stop is shown large in the robot panel.
+    let mode_force = app
+        .status
+        .as_ref()
+        .map_or("-".to_string(), |s| s.mode.to_string());
     let mode_asked = app.asked_mode.map_or("-".to_string(), |m| m.to_string());
     let rows = [
         ("mode", (mode_asked, mode_force)),
@@ -183,7 +181,7 @@ fn render_setpoints(app: &App, frame: &mut Frame, area: Rect) {
         ("height", field(|s| format!("{:.3} m", s.height_m))),
     ];
     let rows = rows.into_iter().map(|(name, (a, f))| {
-        let differs = a != "-" && f != "-" && !(name == "mode" && f.starts_with(&a));
+        let differs = a != "-" && f != "-" && a != f;
         let style = if differs {
             Style::new().fg(Color::Yellow)
         } else {

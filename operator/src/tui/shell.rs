@@ -117,7 +117,40 @@ fn spawn_key_reader(feed: Feed, stop: Arc<AtomicBool>) -> std::thread::JoinHandl
     })
 }
 
-/// Heartbeats to whichever robot is selected, at `hz`.
+/// Heartbeats to whichever robot `robot` names, at `hz`, until the task is dropped; `seq`
+/// starts at 0 and goes up by one per heartbeat. The first failure of a run of failures goes to
+/// `on_error`.
+pub async fn heartbeat_loop(
+    session: Session,
+    operator: String,
+    hz: f64,
+    robot: watch::Receiver<Option<String>>,
+    on_error: impl Fn(String),
+) {
+    let mut interval = tokio::time::interval(Duration::from_secs_f64(1.0 / hz));
+    interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut seq = 0u64;
+    let mut failing = false;
+    loop {
+        interval.tick().await;
+        let keys = robot.borrow().as_deref().and_then(|r| Keys::new(r).ok());
+        let Some(keys) = keys else { continue };
+        let hb = Command::Heartbeat(Heartbeat {
+            operator: operator.clone(),
+            seq,
+        });
+        seq += 1;
+        match publish(&session, &keys, &hb).await {
+            Ok(()) => failing = false,
+            Err(e) if !failing => {
+                failing = true;
+                on_error(format!("heartbeat failed: {e:#}"));
+            }
+            Err(_) => {}
+        }
+    }
+}
+
 fn spawn_heartbeat(
     session: Session,
     operator: String,
@@ -125,31 +158,9 @@ fn spawn_heartbeat(
     robot: watch::Receiver<Option<String>>,
     feed: Feed,
 ) {
-    tokio::spawn(async move {
-        let mut interval = tokio::time::interval(Duration::from_secs_f64(1.0 / hz));
-        interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-        let mut seq = 0u64;
-        let mut failing = false;
-        loop {
-            interval.tick().await;
-            let Some(keys) = robot.borrow().as_deref().and_then(|r| Keys::new(r).ok()) else {
-                continue;
-            };
-            let hb = Command::Heartbeat(Heartbeat {
-                operator: operator.clone(),
-                seq,
-            });
-            seq += 1;
-            match publish(&session, &keys, &hb).await {
-                Ok(()) => failing = false,
-                Err(e) if !failing => {
-                    failing = true;
-                    feed.notice(format!("heartbeat failed: {e:#}"));
-                }
-                Err(_) => {}
-            }
-        }
-    });
+    tokio::spawn(heartbeat_loop(session, operator, hz, robot, move |e| {
+        feed.notice(e)
+    }));
 }
 
 /// Times `stoch/<id>/info?brief` once a second.

@@ -6,6 +6,7 @@
 mod common;
 mod fake_robot;
 mod fixture;
+mod heartbeat;
 mod keys;
 mod record;
 mod reducer;
