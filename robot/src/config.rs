@@ -2,6 +2,7 @@
 //!
 //! Sections arrive with the rooms that use them; unknown keys are errors, so a typo is caught.
 
+use crate::calibrate::CalibrationSettings;
 use crate::core::config::{parse_toml, ConfigError};
 use crate::core::ControlConfig;
 use crate::node::ZenohSettings;
@@ -30,6 +31,7 @@ pub struct RobotConfig {
     pub control: ControlConfig,
     pub safety: SafetyConfig,
     pub hardware: HardwareConfig,
+    pub calibration: CalibrationSettings,
     pub zenoh: ZenohSettings,
 }
 
@@ -62,6 +64,7 @@ impl Default for RobotConfig {
             control: ControlConfig::default(),
             safety: SafetyConfig::default(),
             hardware: HardwareConfig::default(),
+            calibration: CalibrationSettings::default(),
             zenoh: ZenohSettings::default(),
         }
     }
@@ -118,6 +121,7 @@ impl RobotConfig {
             key: "hardware".into(),
             message,
         })?;
+        self.calibration.validate()?;
         self.zenoh.validate()
     }
 }

@@ -68,6 +68,24 @@ struct RunArgs {
 enum Command {
     /// Run the controller offline over a script of timed setpoint changes and write a CSV.
     Plan(plan_cmd::PlanArgs),
+    /// Find the encoder offsets by homing each joint on its limit switch (robot lifted).
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args, Debug)]
+struct CalibrateArgs {
+    /// Use the simulated hardware bus (the default).
+    #[arg(long, conflicts_with = "hardware")]
+    sim: bool,
+    /// Which hardware: `sim` or `pi`.
+    #[arg(long, value_name = "pi|sim")]
+    hardware: Option<HardwareKind>,
+    /// Write the `[hardware.encoders]` section to this file (default: standard output).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Also set `hardware.encoders.offset_rad` in the `--config` file, keeping its comments.
+    #[arg(long, requires = "config")]
+    update_config: bool,
 }
 
 fn main() {
@@ -100,6 +118,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     let config = load_config(cli.config.as_ref())?;
     match cli.command {
         Some(Command::Plan(args)) => plan_cmd::run(&config, args),
+        Some(Command::Calibrate(args)) => {
+            let kind = args.hardware.unwrap_or(HardwareKind::Sim);
+            let update = if args.update_config {
+                cli.config.as_ref()
+            } else {
+                None
+            };
+            stoch_robot::calibrate::command::run(&config, kind, args.out.as_deref(), update)
+        }
         None => run_robot(config, cli.run),
     }
 }

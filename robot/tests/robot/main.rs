@@ -1,6 +1,7 @@
 //! The robot crate's one integration-test binary (each extra binary would link everything again).
 
 mod alloc_counter;
+mod calibration;
 mod common;
 mod control_config;
 mod cpg_and_gaits;
@@ -11,6 +12,7 @@ mod loop_rig;
 mod loop_safety;
 mod loop_scheduler;
 mod plan_script;
+mod process_signals;
 mod safety_properties;
 mod tick_allocations;
 mod zenoh_node;
