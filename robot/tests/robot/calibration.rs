@@ -56,11 +56,8 @@ fn homing_on_the_switches_recovers_the_encoder_mounting() {
     let mut readings = SensorReadings::default();
     reread.read_sensors(0.02, &mut readings);
     let truth = reread.bus().lock().joint_angles_rad();
-    for joint in 0..8 {
-        assert!(
-            (readings.joints[joint].angle_rad - truth[joint]).abs() < 0.01,
-            "joint {joint}"
-        );
+    for (joint, (reading, true_rad)) in readings.joints.iter().zip(truth).enumerate() {
+        assert!((reading.angle_rad - true_rad).abs() < 0.01, "joint {joint}");
     }
 }
 
