@@ -245,6 +245,29 @@ async fn drive(session: &Session, robot: &str, operator: &str, feed: &Feed) -> R
     })
 }
 
+/// Resolves on SIGINT or (on Unix) SIGTERM, so that the terminal is restored then too.
+async fn stop_requested() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = tokio::signal::ctrl_c() => {}
+                    _ = term.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
 /// Runs the dashboard on this terminal until `q`.
 pub async fn run(options: DashboardOptions) -> Result<()> {
     options.validate()?;
@@ -289,6 +312,8 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
     let mut frame = tokio::time::interval(FRAME);
     frame.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
 
+    let stop_signal = stop_requested();
+    tokio::pin!(stop_signal);
     let result: Result<()> = async {
         loop {
             for effect in std::mem::take(&mut pending) {
@@ -325,6 +350,8 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
                     Some(event) => pending = app.apply(event),
                     None => return Ok(()),
                 },
+                // SIGINT or SIGTERM from outside (in raw mode Ctrl-C arrives as a key).
+                _ = &mut stop_signal => return Ok(()),
                 _ = frame.tick() => {
                     app.apply(AppEvent::Tick { now: feed.at() });
                     app.dropped = feed.dropped.load(Ordering::Relaxed);

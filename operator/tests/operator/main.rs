@@ -3,6 +3,7 @@
 //! Tests that need a robot on the wire use [`fake_robot::FakeRobot`], a wire-level fake (not the
 //! real robot): it speaks the protocol through `stoch-protocol`, nothing more.
 
+mod cli;
 mod common;
 mod fake_robot;
 mod fixture;
