@@ -54,6 +54,9 @@ pub struct CommonArgs {
     /// More log output (-v info, -vv debug)
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     pub verbose: u8,
+    /// Dashboard heartbeat rate, 10 to 20 Hz
+    #[arg(long, value_name = "HZ", default_value_t = 10.0, global = true)]
+    pub heartbeat_hz: f64,
     /// Log to this file (the dashboard logs to a file in the temporary directory by default)
     #[arg(long, value_name = "FILE", global = true)]
     pub log_file: Option<PathBuf>,
@@ -62,11 +65,7 @@ pub struct CommonArgs {
 #[derive(Debug, Subcommand)]
 pub enum Cmd {
     /// The terminal dashboard with keyboard control (the default)
-    Dashboard {
-        /// Heartbeat rate, 10 to 20 Hz
-        #[arg(long, value_name = "HZ", default_value_t = 10.0)]
-        heartbeat_hz: f64,
-    },
+    Dashboard,
     /// Publish one setpoint and wait until the robot's status shows it in force
     Send {
         /// The setting to change
@@ -199,7 +198,7 @@ fn code_of(e: &anyhow::Error) -> u8 {
 
 /// Runs a parsed command line; returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
-    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard { .. }));
+    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard));
     if let Err(e) = init_logging(&cli.common, dashboard) {
         eprintln!("error: {e:#}");
         return ExitCode::from(1);
@@ -217,11 +216,11 @@ fn dispatch(cli: Cli) -> Result<u8> {
     let common = cli.common;
     let session = common.session();
     let robot = common.robot()?;
-    match cli.command.unwrap_or(Cmd::Dashboard { heartbeat_hz: 10.0 }) {
-        Cmd::Dashboard { heartbeat_hz } => {
+    match cli.command.unwrap_or(Cmd::Dashboard) {
+        Cmd::Dashboard => {
             let mut options = DashboardOptions::new(session);
             options.robot = robot;
-            options.heartbeat_hz = heartbeat_hz;
+            options.heartbeat_hz = common.heartbeat_hz;
             if let Some(op) = common.operator {
                 options.operator = op;
             }

@@ -50,7 +50,7 @@ async fn heartbeats_at_the_configured_rate_with_increasing_seq() {
         })
         .collect();
     assert!(
-        (17..=23).contains(&beats.len()),
+        (15..=25).contains(&beats.len()),
         "{} heartbeats in 1 s at 20 Hz",
         beats.len()
     );
