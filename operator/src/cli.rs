@@ -7,6 +7,7 @@ use std::time::Duration;
 use anyhow::{anyhow, Result};
 use clap::{Args, Parser, Subcommand};
 
+use crate::demo::{run_demo, DemoOptions};
 use crate::link::FindError;
 use crate::record::{record, RecordOptions};
 use crate::send::{send, SendOptions, Setting};
@@ -97,6 +98,18 @@ pub enum Cmd {
         /// Stop after this many seconds
         #[arg(long, value_name = "S")]
         seconds: Option<f64>,
+    },
+    /// Start a simulated robot in this process on loopback and open the dashboard on it
+    Demo {
+        /// Port the simulated robot listens on (127.0.0.1)
+        #[arg(long, value_name = "PORT", default_value_t = 7447)]
+        port: u16,
+        /// Id of the simulated robot
+        #[arg(long = "robot-id", value_name = "ID", default_value = "stoch")]
+        robot_id: String,
+        /// Robot configuration file (TOML) for the simulated robot [default: the defaults]
+        #[arg(long, value_name = "FILE")]
+        robot_config: Option<PathBuf>,
     },
     /// Record telemetry, status and events to an MCAP file (opens in Foxglove)
     Record {
@@ -198,7 +211,7 @@ fn code_of(e: &anyhow::Error) -> u8 {
 
 /// Runs a parsed command line; returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
-    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard));
+    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard) | Some(Cmd::Demo { .. }));
     if let Err(e) = init_logging(&cli.common, dashboard) {
         eprintln!("error: {e:#}");
         return ExitCode::from(1);
@@ -225,6 +238,16 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 options.operator = op;
             }
             run_dashboard(options)?;
+            Ok(0)
+        }
+        Cmd::Demo { port, robot_id, robot_config } => {
+            let mut options = DemoOptions::new(port, robot_id);
+            options.robot_config = robot_config;
+            options.heartbeat_hz = common.heartbeat_hz;
+            if let Some(op) = common.operator {
+                options.operator = Some(op);
+            }
+            run_demo(options)?;
             Ok(0)
         }
         Cmd::Send {

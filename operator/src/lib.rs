@@ -7,6 +7,7 @@
 //! [`session::SessionOptions::loopback`].
 
 pub mod cli;
+pub mod demo;
 pub mod link;
 pub mod record;
 pub mod schemas;

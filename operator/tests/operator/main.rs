@@ -1,7 +1,8 @@
 //! The operator's one integration-test binary (each test binary links zenoh, so there is one).
 //!
-//! Tests that need a robot on the wire use [`fake_robot::FakeRobot`], a wire-level fake (not the
-//! real robot): it speaks the protocol through `stoch-protocol`, nothing more.
+//! Most tests that need a robot on the wire use [`fake_robot::FakeRobot`], a wire-level fake (not
+//! the real robot): it speaks the protocol through `stoch-protocol`, nothing more. `real_robot`
+//! runs the same commands against the real robot on the simulated bus, started in-process.
 
 mod cli;
 mod common;
@@ -10,6 +11,7 @@ mod fixture;
 mod heartbeat;
 mod keys;
 mod record;
+mod real_robot;
 mod reducer;
 mod render;
 mod send;
