@@ -24,6 +24,53 @@ pub struct NodeState {
     /// Events for the publisher thread (rejections, operator changes).
     pub pending_events: Vec<Event>,
     pub last_tick: u64,
+    rejections: RejectionLimiter,
+}
+
+/// Rejection events are limited to a burst per second, so a flood of bad commands cannot
+/// become a flood of events; the rest are counted and summarised in one event when the next
+/// window opens (the total is always in `status.rejected_commands`).
+#[derive(Debug, Default)]
+struct RejectionLimiter {
+    window_start_ns: u64,
+    in_window: u32,
+    suppressed: u64,
+}
+
+const REJECTION_EVENTS_PER_S: u32 = 20;
+
+impl RejectionLimiter {
+    /// True if this rejection gets its own event.
+    fn admit(&mut self, now_ns: u64) -> bool {
+        if now_ns >= self.window_start_ns + 1_000_000_000 {
+            self.window_start_ns = now_ns;
+            self.in_window = 0;
+        }
+        self.in_window += 1;
+        if self.in_window > REJECTION_EVENTS_PER_S {
+            self.suppressed += 1;
+            return false;
+        }
+        true
+    }
+
+    /// The summary of what the last windows suppressed, once.
+    fn summary(&mut self, tick: u64, now_ns: u64) -> Option<Event> {
+        if self.suppressed == 0 {
+            return None;
+        }
+        let message = format!("{} more commands were rejected without an event of their own (more than {REJECTION_EVENTS_PER_S} a second)", self.suppressed);
+        self.suppressed = 0;
+        Some(Event {
+            key: Some("cmd".into()),
+            ..Event::new(
+                tick,
+                now_ns,
+                stoch_protocol::status::EventKind::Rejected,
+                message,
+            )
+        })
+    }
 }
 
 /// Shared between the zenoh callbacks and the publisher thread.
@@ -48,6 +95,7 @@ impl NodeShared {
                 rejected: 0,
                 pending_events: Vec::new(),
                 last_tick: 0,
+                rejections: RejectionLimiter::default(),
             }),
             wake: OnceLock::new(),
         }
@@ -147,10 +195,16 @@ impl NodeState {
     fn reject(&mut self, error: &CommandError) {
         self.rejected += 1;
         tracing::debug!("rejected a command: {error}");
+        let now_ns = monotonic_now_ns();
+        if !self.rejections.admit(now_ns) {
+            return;
+        }
+        if let Some(summary) = self.rejections.summary(self.last_tick, now_ns) {
+            self.pending_events.push(summary);
+        }
         if self.pending_events.len() < MAX_PENDING_EVENTS {
-            let tick = self.last_tick;
             self.pending_events
-                .push(Event::rejected(tick, monotonic_now_ns(), error));
+                .push(Event::rejected(self.last_tick, now_ns, error));
         }
     }
 }

@@ -289,3 +289,47 @@ fn a_json_command_from_any_client_is_applied() {
         }
     }
 }
+
+#[test]
+fn a_flood_of_bad_commands_is_summarised_not_echoed() {
+    let f = Fixture::new("flood");
+    let events = f.subscribe(f.keys.events());
+    let status_sub = f.subscribe(f.keys.status());
+    let key = f.keys.cmd(stoch_protocol::CommandKind::Turn);
+    for _ in 0..300 {
+        send_raw(&f.session, &key, Some("application/json"), b"7".to_vec());
+    }
+    let deadline = Instant::now() + TIMEOUT;
+    loop {
+        assert!(
+            Instant::now() < deadline,
+            "the rejections were not all counted"
+        );
+        if f.next::<Status>(&status_sub).rejected_commands >= 300 {
+            break;
+        }
+    }
+    std::thread::sleep(Duration::from_millis(1100));
+    send_raw(&f.session, &key, Some("application/json"), b"8".to_vec());
+    let mut rejected = 0;
+    let mut summary = None;
+    while let Ok(Some(sample)) = events.recv_timeout(Duration::from_millis(500)) {
+        let event = Event::decode(
+            Some(&sample.encoding().to_string()),
+            &sample.payload().to_bytes(),
+        )
+        .expect("event");
+        if event.kind == EventKind::Rejected {
+            rejected += 1;
+            if event.message.contains("more commands were rejected") {
+                summary = Some(event.message);
+            }
+        }
+    }
+    assert!(
+        rejected <= 25,
+        "{rejected} rejection events for 301 bad commands"
+    );
+    let summary = summary.expect("a summary of the suppressed rejections");
+    assert!(summary.starts_with("280 more"), "{summary}");
+}

@@ -1,0 +1,243 @@
+//! `bench latency`: from a put on the operator side to the tick that applies it, beside raw
+//! Zenoh put → callback latency over the same sessions in the same run.
+//!
+//! One robot runs in-process (so one CLOCK_MONOTONIC for everything); a peer session plays
+//! the operator. Each round puts a timestamp on a scratch key (a plain subscriber on the
+//! robot's own session answers it: raw Zenoh), then a postcard `cmd/frequency`. The robot's
+//! `telemetry/cpg` says when each command arrived at its callback and which tick applied it.
+
+use super::operator::{free_port, send, session, wait_for_robots};
+use super::report::{Figure, Section};
+use super::stats::Summary;
+use crate::config::RobotConfig;
+use crate::launch;
+use crate::node::commands::NodeShared;
+use crate::runtime::clock::monotonic_now_ns;
+use crate::runtime::mailbox::{mailbox, DesiredState};
+use serde_json::json;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use stoch_hardware::HardwareKind;
+use stoch_protocol::{Command, CpgFrame, Format, Keys, TelemetryKind, WireMessage};
+use zenoh::Wait;
+
+#[derive(Clone, Copy, Debug)]
+pub struct LatencyOptions {
+    pub seconds: f64,
+    pub rate_hz: f64,
+}
+
+const WARM_UP_ROUNDS: usize = 10;
+
+/// A cpg frame whose command count differs from the previous frame's.
+#[derive(Clone, Copy, Debug)]
+struct Applied {
+    seq: u64,
+    received_ns: u64,
+    stamp_ns: u64,
+    previous_stamp_ns: u64,
+}
+
+#[derive(Default)]
+struct Frames {
+    last_seq: u64,
+    last_stamp_ns: u64,
+    applied: Vec<Applied>,
+}
+
+/// Callback entry → mailbox written: the robot's decode, validation and merge, timed
+/// in-process on the same payloads.
+fn processing_ns(rounds: usize) -> Vec<i64> {
+    let (writer, _reader) = mailbox(DesiredState::default());
+    let shared = NodeShared::new(writer);
+    let keys = Keys::new("bench").expect("a valid constant id");
+    let commands = [Command::Frequency(1.0), Command::Frequency(1.1)];
+    let encoded: Vec<(String, &str, Vec<u8>)> = commands
+        .iter()
+        .map(|c| {
+            let bytes = c.encode(Format::Postcard).unwrap_or_default();
+            (keys.cmd(c.kind()), c.encoding(Format::Postcard), bytes)
+        })
+        .collect();
+    (0..rounds)
+        .map(|i| {
+            let (key, encoding, bytes) = &encoded[i % 2];
+            let start = monotonic_now_ns();
+            shared.on_command(key, Some(encoding), std::hint::black_box(bytes));
+            (monotonic_now_ns() - start) as i64
+        })
+        .collect()
+}
+
+pub fn run(options: &LatencyOptions) -> Section {
+    match measure(options) {
+        Ok(s) => s,
+        Err(e) => Section::failed("latency", e),
+    }
+}
+
+fn measure(o: &LatencyOptions) -> Result<Section, String> {
+    let port = free_port()?;
+    let mut config = RobotConfig {
+        robot_id: "bench-latency".into(),
+        rate_hz: o.rate_hz,
+        ..RobotConfig::default()
+    };
+    config.zenoh.listen = vec![format!("tcp/127.0.0.1:{port}")];
+    config.zenoh.multicast_scouting = false;
+    config.zenoh.gossip_scouting = false;
+    let hardware = launch::open_configured_hardware(&config, HardwareKind::Sim).map_err(|e| format!("{e:#}"))?;
+    let robot = launch::launch(&config, HardwareKind::Sim, hardware).map_err(|e| format!("{e:#}"))?;
+    let keys = robot.keys().clone();
+    let robot_session = robot.node().ok_or("the robot has no zenoh node")?.session().clone();
+    let client = session("peer", &[], &[format!("tcp/127.0.0.1:{port}")])?;
+    wait_for_robots(&client, std::slice::from_ref(&keys), Duration::from_secs(10))?;
+
+    let raw = Arc::new(Mutex::new(Vec::<i64>::new()));
+    let raw_cb = raw.clone();
+    let scratch = format!("stoch/{}/bench/raw", keys.robot_id());
+    let _raw_sub = robot_session
+        .declare_subscriber(scratch.clone())
+        .callback(move |sample| {
+            let now = monotonic_now_ns();
+            let bytes = sample.payload().to_bytes();
+            if let Some(t) = bytes.get(..8).and_then(|b| <[u8; 8]>::try_from(b).ok()) {
+                let put_ns = u64::from_le_bytes(t);
+                if let Ok(mut v) = raw_cb.lock() {
+                    v.push(now as i64 - put_ns as i64);
+                }
+            }
+        })
+        .wait()
+        .map_err(|e| format!("cannot subscribe to {scratch}: {e}"))?;
+    let frames = Arc::new(Mutex::new(Frames::default()));
+    let frames_cb = frames.clone();
+    let _cpg_sub = client
+        .declare_subscriber(keys.telemetry(TelemetryKind::Cpg))
+        .callback(move |sample| {
+            let encoding = sample.encoding().to_string();
+            let Ok(frame) = CpgFrame::decode(Some(&encoding), &sample.payload().to_bytes()) else {
+                return;
+            };
+            if let Ok(mut f) = frames_cb.lock() {
+                if frame.command_seq != f.last_seq {
+                    let previous_stamp_ns = f.last_stamp_ns;
+                    f.applied.push(Applied {
+                        seq: frame.command_seq,
+                        received_ns: frame.command_received_ns,
+                        stamp_ns: frame.stamp_ns,
+                        previous_stamp_ns,
+                    });
+                    f.last_seq = frame.command_seq;
+                }
+                f.last_stamp_ns = frame.stamp_ns;
+            }
+        })
+        .wait()
+        .map_err(|e| format!("cannot subscribe to cpg telemetry: {e}"))?;
+    std::thread::sleep(Duration::from_millis(300));
+
+    // One command per round, spaced beyond a period so each has its own applying tick; the
+    // spacing varies so arrivals fall at every phase of the tick.
+    let period_ms = 1000.0 / o.rate_hz;
+    let spacing_ms = (2.5 * period_ms).max(50.0);
+    let rounds = WARM_UP_ROUNDS + (o.seconds * 1000.0 / (spacing_ms + 6.0)).ceil() as usize;
+    let mut put_ns = Vec::with_capacity(rounds);
+    let start = std::time::Instant::now();
+    let mut next_line = 1.0;
+    for i in 0..rounds {
+        let t = monotonic_now_ns();
+        client
+            .put(scratch.as_str(), t.to_le_bytes().to_vec())
+            .wait()
+            .map_err(|e| format!("put failed: {e}"))?;
+        std::thread::sleep(Duration::from_millis(2));
+        let command = Command::Frequency(if i % 2 == 0 { 1.0 } else { 1.1 });
+        put_ns.push(monotonic_now_ns());
+        send(&client, &keys, &command)?;
+        let jitter_ms = (i * 7 % 13) as f64;
+        std::thread::sleep(Duration::from_secs_f64((spacing_ms + jitter_ms - 2.0) / 1000.0));
+        if start.elapsed().as_secs_f64() >= next_line {
+            eprintln!("bench latency: {:.0}/{:.0} s, {i} commands", next_line, o.seconds);
+            next_line += 1.0;
+        }
+    }
+    std::thread::sleep(Duration::from_secs_f64(3.0 * period_ms / 1000.0 + 0.1));
+    drop(_cpg_sub);
+    drop(_raw_sub);
+    let _ = client.close().wait();
+    let _ = robot.stop();
+
+    let raw = raw.lock().map(|v| v.clone()).unwrap_or_default();
+    let applied = frames.lock().map(|f| f.applied.clone()).unwrap_or_default();
+    let processing = processing_ns(20_000);
+    Ok(report(o, &put_ns, &raw, &applied, &processing))
+}
+
+fn report(o: &LatencyOptions, put_ns: &[u64], raw: &[i64], applied: &[Applied], processing: &[i64]) -> Section {
+    let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) = (vec![], vec![], vec![], 0, 0);
+    for a in applied {
+        let Some(&put) = usize::try_from(a.seq).ok().and_then(|k| put_ns.get(k.wrapping_sub(1))) else {
+            unmatched += 1;
+            continue;
+        };
+        if (a.seq as usize) <= WARM_UP_ROUNDS || a.received_ns < put {
+            unmatched += usize::from(a.received_ns < put);
+            continue;
+        }
+        arrival.push(a.received_ns as i64 - put as i64);
+        to_tick.push(a.stamp_ns as i64 - put as i64);
+        wait.push(a.stamp_ns as i64 - a.received_ns as i64);
+        if a.previous_stamp_ns >= a.received_ns {
+            missed += 1;
+        }
+    }
+    let raw = raw.get(WARM_UP_ROUNDS.min(raw.len())..).unwrap_or_default();
+    let (r, ar, p, t, w) = (
+        Summary::of_ns(raw),
+        Summary::of_ns(&arrival),
+        Summary::of_ns(processing),
+        Summary::of_ns(&to_tick),
+        Summary::of_ns(&wait),
+    );
+    let mut s = Section::new(
+        "latency",
+        format!(
+            "command latency: {} commands over {:.0} s, robot at {} Hz in-process, operator a peer on loopback",
+            arrival.len(),
+            o.seconds,
+            o.rate_hz
+        ),
+    );
+    let f = |x: Option<Summary>, pick: fn(&Summary) -> f64| x.as_ref().map(pick);
+    s.figure(Figure::new("raw_p50_us", "raw zenoh put -> callback p50", f(r, |x| x.p50_us), "us"));
+    s.figure(Figure::new("raw_p99_us", "raw zenoh put -> callback p99", f(r, |x| x.p99_us), "us"));
+    s.figure(Figure::new("arrival_p50_us", "put -> robot command callback p50", f(ar, |x| x.p50_us), "us"));
+    s.figure(Figure::new("arrival_p99_us", "put -> robot command callback p99", f(ar, |x| x.p99_us), "us"));
+    s.figure(Figure::new("processing_p50_us", "decode+validate+mailbox p50", f(p, |x| x.p50_us), "us"));
+    s.figure(Figure::new("processing_p99_us", "decode+validate+mailbox p99", f(p, |x| x.p99_us), "us"));
+    let added = |pick: fn(&Summary) -> f64| match (r, ar, p) {
+        (Some(r), Some(a), Some(p)) => Some(pick(&a) - pick(&r) + pick(&p)),
+        _ => None,
+    };
+    s.figure(Figure::new("added_p50_us", "added to zenoh p50", added(|x| x.p50_us), "us").at_most(50.0));
+    s.figure(Figure::new("added_p99_us", "added to zenoh p99", added(|x| x.p99_us), "us").at_most(50.0));
+    s.figure(Figure::new("to_tick_p50_us", "put -> applying tick p50", f(t, |x| x.p50_us), "us"));
+    s.figure(Figure::new("to_tick_p99_us", "put -> applying tick p99", f(t, |x| x.p99_us), "us"));
+    s.figure(Figure::new("to_tick_max_us", "put -> applying tick max", f(t, |x| x.max_us), "us"));
+    s.figure(Figure::new("wait_p50_us", "arrival -> applying tick p50", f(w, |x| x.p50_us), "us"));
+    s.figure(Figure::new("wait_max_us", "arrival -> applying tick max", f(w, |x| x.max_us), "us"));
+    s.figure(Figure::new("missed_first_tick", "commands not applied by the first tick after arrival", Some(missed as f64), "").at_most(0.0));
+    s.note("added = (put->arrival - raw put->callback) + decode/validate/mailbox time, per percentile");
+    s.note(format!(
+        "put -> applying tick includes waiting for the next tick (up to one period, {:.0} us); the target is on the added part",
+        1e6 / o.rate_hz
+    ));
+    s.note("arrival -> tick can be slightly negative: a tick stamps its wake-up and reads the mailbox a few us later");
+    if unmatched > 0 {
+        s.note(format!("{unmatched} cpg frames could not be matched to a put"));
+    }
+    s.detail("settings", json!({"rate_hz": o.rate_hz, "seconds": o.seconds, "warm_up_rounds": WARM_UP_ROUNDS,
+        "raw_samples": raw.len(), "processing_samples": processing.len()}));
+    s
+}
