@@ -7,6 +7,7 @@
 //! - [`node`]: Zenoh (commands in, telemetry out, info, liveliness);
 //! - [`launch`]: puts them together; [`plan`]: the offline planner; [`config`]: the file.
 
+pub mod bench;
 pub mod calibrate;
 pub mod config;
 pub mod core;

@@ -7,6 +7,7 @@ use stoch_robot::config::RobotConfig;
 use stoch_robot::launch;
 use stoch_robot::node::ZenohMode;
 
+mod bench_cmd;
 mod plan_cmd;
 
 #[derive(Parser, Debug)]
@@ -70,6 +71,8 @@ enum Command {
     Plan(plan_cmd::PlanArgs),
     /// Find the encoder offsets by homing each joint on its limit switch (robot lifted).
     Calibrate(CalibrateArgs),
+    /// Measure the benchmarks of DESIGN.md section 7 (BENCHMARKS.md lists them).
+    Bench(bench_cmd::BenchArgs),
 }
 
 #[derive(Args, Debug)]
@@ -118,6 +121,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     let config = load_config(cli.config.as_ref())?;
     match cli.command {
         Some(Command::Plan(args)) => plan_cmd::run(&config, args),
+        Some(Command::Bench(args)) => bench_cmd::run(args),
         Some(Command::Calibrate(args)) => {
             let kind = args.hardware.unwrap_or(HardwareKind::Sim);
             let update = if args.update_config {

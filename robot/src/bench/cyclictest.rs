@@ -76,7 +76,11 @@ pub fn finish(child: Child) -> Result<CyclictestResult, String> {
 
 fn header_number(line: &str, name: &str) -> Option<f64> {
     let rest = line.strip_prefix('#')?.trim_start().strip_prefix(name)?;
-    rest.trim_start_matches(':').split_whitespace().next()?.parse().ok()
+    rest.trim_start_matches(':')
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// Parses cyclictest's `-h` output: lines `BUCKET COUNT [COUNT...]` (one count per thread,
@@ -122,7 +126,10 @@ pub fn parse_histogram(text: &str) -> Result<CyclictestResult, String> {
     }
     let max_us = match max_us {
         Some(m) => m,
-        None => counts.iter().rposition(|&c| c > 0).map_or(0.0, |b| (b + 1) as f64),
+        None => counts
+            .iter()
+            .rposition(|&c| c > 0)
+            .map_or(0.0, |b| (b + 1) as f64),
     };
     Ok(CyclictestResult {
         counts,

@@ -86,12 +86,22 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
     config.zenoh.listen = vec![format!("tcp/127.0.0.1:{port}")];
     config.zenoh.multicast_scouting = false;
     config.zenoh.gossip_scouting = false;
-    let hardware = launch::open_configured_hardware(&config, HardwareKind::Sim).map_err(|e| format!("{e:#}"))?;
-    let robot = launch::launch(&config, HardwareKind::Sim, hardware).map_err(|e| format!("{e:#}"))?;
+    let hardware = launch::open_configured_hardware(&config, HardwareKind::Sim)
+        .map_err(|e| format!("{e:#}"))?;
+    let robot =
+        launch::launch(&config, HardwareKind::Sim, hardware).map_err(|e| format!("{e:#}"))?;
     let keys = robot.keys().clone();
-    let robot_session = robot.node().ok_or("the robot has no zenoh node")?.session().clone();
+    let robot_session = robot
+        .node()
+        .ok_or("the robot has no zenoh node")?
+        .session()
+        .clone();
     let client = session("peer", &[], &[format!("tcp/127.0.0.1:{port}")])?;
-    wait_for_robots(&client, std::slice::from_ref(&keys), Duration::from_secs(10))?;
+    wait_for_robots(
+        &client,
+        std::slice::from_ref(&keys),
+        Duration::from_secs(10),
+    )?;
 
     let raw = Arc::new(Mutex::new(Vec::<i64>::new()));
     let raw_cb = raw.clone();
@@ -156,9 +166,14 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
         put_ns.push(monotonic_now_ns());
         send(&client, &keys, &command)?;
         let jitter_ms = (i * 7 % 13) as f64;
-        std::thread::sleep(Duration::from_secs_f64((spacing_ms + jitter_ms - 2.0) / 1000.0));
+        std::thread::sleep(Duration::from_secs_f64(
+            (spacing_ms + jitter_ms - 2.0) / 1000.0,
+        ));
         if start.elapsed().as_secs_f64() >= next_line {
-            eprintln!("bench latency: {:.0}/{:.0} s, {i} commands", next_line, o.seconds);
+            eprintln!(
+                "bench latency: {:.0}/{:.0} s, {i} commands",
+                next_line, o.seconds
+            );
             next_line += 1.0;
         }
     }
@@ -174,10 +189,20 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
     Ok(report(o, &put_ns, &raw, &applied, &processing))
 }
 
-fn report(o: &LatencyOptions, put_ns: &[u64], raw: &[i64], applied: &[Applied], processing: &[i64]) -> Section {
-    let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) = (vec![], vec![], vec![], 0, 0);
+fn report(
+    o: &LatencyOptions,
+    put_ns: &[u64],
+    raw: &[i64],
+    applied: &[Applied],
+    processing: &[i64],
+) -> Section {
+    let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) =
+        (vec![], vec![], vec![], 0, 0);
     for a in applied {
-        let Some(&put) = usize::try_from(a.seq).ok().and_then(|k| put_ns.get(k.wrapping_sub(1))) else {
+        let Some(&put) = usize::try_from(a.seq)
+            .ok()
+            .and_then(|k| put_ns.get(k.wrapping_sub(1)))
+        else {
             unmatched += 1;
             continue;
         };
@@ -210,34 +235,120 @@ fn report(o: &LatencyOptions, put_ns: &[u64], raw: &[i64], applied: &[Applied], 
         ),
     );
     let f = |x: Option<Summary>, pick: fn(&Summary) -> f64| x.as_ref().map(pick);
-    s.figure(Figure::new("raw_p50_us", "raw zenoh put -> callback p50", f(r, |x| x.p50_us), "us"));
-    s.figure(Figure::new("raw_p99_us", "raw zenoh put -> callback p99", f(r, |x| x.p99_us), "us"));
-    s.figure(Figure::new("arrival_p50_us", "put -> robot command callback p50", f(ar, |x| x.p50_us), "us"));
-    s.figure(Figure::new("arrival_p99_us", "put -> robot command callback p99", f(ar, |x| x.p99_us), "us"));
-    s.figure(Figure::new("processing_p50_us", "decode+validate+mailbox p50", f(p, |x| x.p50_us), "us"));
-    s.figure(Figure::new("processing_p99_us", "decode+validate+mailbox p99", f(p, |x| x.p99_us), "us"));
+    s.figure(Figure::new(
+        "raw_p50_us",
+        "raw zenoh put -> callback p50",
+        f(r, |x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "raw_p99_us",
+        "raw zenoh put -> callback p99",
+        f(r, |x| x.p99_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "arrival_p50_us",
+        "put -> robot command callback p50",
+        f(ar, |x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "arrival_p99_us",
+        "put -> robot command callback p99",
+        f(ar, |x| x.p99_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "processing_p50_us",
+        "decode+validate+mailbox p50",
+        f(p, |x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "processing_p99_us",
+        "decode+validate+mailbox p99",
+        f(p, |x| x.p99_us),
+        "us",
+    ));
     let added = |pick: fn(&Summary) -> f64| match (r, ar, p) {
         (Some(r), Some(a), Some(p)) => Some(pick(&a) - pick(&r) + pick(&p)),
         _ => None,
     };
-    s.figure(Figure::new("added_p50_us", "added to zenoh p50", added(|x| x.p50_us), "us").at_most(50.0));
-    s.figure(Figure::new("added_p99_us", "added to zenoh p99", added(|x| x.p99_us), "us").at_most(50.0));
-    s.figure(Figure::new("to_tick_p50_us", "put -> applying tick p50", f(t, |x| x.p50_us), "us"));
-    s.figure(Figure::new("to_tick_p99_us", "put -> applying tick p99", f(t, |x| x.p99_us), "us"));
-    s.figure(Figure::new("to_tick_max_us", "put -> applying tick max", f(t, |x| x.max_us), "us"));
-    s.figure(Figure::new("wait_p50_us", "arrival -> applying tick p50", f(w, |x| x.p50_us), "us"));
-    s.figure(Figure::new("wait_max_us", "arrival -> applying tick max", f(w, |x| x.max_us), "us"));
-    s.figure(Figure::new("missed_first_tick", "commands not applied by the first tick after arrival", Some(missed as f64), "").at_most(0.0));
-    s.note("added = (put->arrival - raw put->callback) + decode/validate/mailbox time, per percentile");
+    s.figure(
+        Figure::new(
+            "added_p50_us",
+            "added to zenoh p50",
+            added(|x| x.p50_us),
+            "us",
+        )
+        .at_most(50.0),
+    );
+    s.figure(
+        Figure::new(
+            "added_p99_us",
+            "added to zenoh p99",
+            added(|x| x.p99_us),
+            "us",
+        )
+        .at_most(50.0),
+    );
+    s.figure(Figure::new(
+        "to_tick_p50_us",
+        "put -> applying tick p50",
+        f(t, |x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "to_tick_p99_us",
+        "put -> applying tick p99",
+        f(t, |x| x.p99_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "to_tick_max_us",
+        "put -> applying tick max",
+        f(t, |x| x.max_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "wait_p50_us",
+        "arrival -> applying tick p50",
+        f(w, |x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "wait_max_us",
+        "arrival -> applying tick max",
+        f(w, |x| x.max_us),
+        "us",
+    ));
+    s.figure(
+        Figure::new(
+            "missed_first_tick",
+            "commands not applied by the first tick after arrival",
+            Some(missed as f64),
+            "",
+        )
+        .at_most(0.0),
+    );
+    s.note(
+        "added = (put->arrival - raw put->callback) + decode/validate/mailbox time, per percentile",
+    );
     s.note(format!(
         "put -> applying tick includes waiting for the next tick (up to one period, {:.0} us); the target is on the added part",
         1e6 / o.rate_hz
     ));
     s.note("arrival -> tick can be slightly negative: a tick stamps its wake-up and reads the mailbox a few us later");
     if unmatched > 0 {
-        s.note(format!("{unmatched} cpg frames could not be matched to a put"));
+        s.note(format!(
+            "{unmatched} cpg frames could not be matched to a put"
+        ));
     }
-    s.detail("settings", json!({"rate_hz": o.rate_hz, "seconds": o.seconds, "warm_up_rounds": WARM_UP_ROUNDS,
-        "raw_samples": raw.len(), "processing_samples": processing.len()}));
+    s.detail(
+        "settings",
+        json!({"rate_hz": o.rate_hz, "seconds": o.seconds, "warm_up_rounds": WARM_UP_ROUNDS,
+        "raw_samples": raw.len(), "processing_samples": processing.len()}),
+    );
     s
 }

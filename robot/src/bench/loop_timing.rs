@@ -40,8 +40,10 @@ struct LoopRun {
 /// Runs the loop for `ticks` ticks; a helper thread plays the network side (heartbeats at
 /// 10 Hz, draining telemetry), woken by the loop after every tick as the publisher is.
 fn run_loop(rate_hz: f64, ticks: u64, priority: i32) -> Result<LoopRun, String> {
-    let mut config = RobotConfig::default();
-    config.rate_hz = rate_hz;
+    let config = RobotConfig {
+        rate_hz,
+        ..RobotConfig::default()
+    };
     let prescale = PwmTiming::new(
         config.control.pwm.oscillator_hz,
         config.control.pwm.frequency_hz,
@@ -140,7 +142,9 @@ pub fn run(options: &LoopOptions) -> Section {
     let mut ct: Option<CyclictestResult> = None;
     if have_ct && options.sequential && ct_error.is_none() {
         eprintln!("bench loop: cyclictest for {:.0} s", options.seconds);
-        ct_child = cyclictest::spawn(&ct_run).map_err(|e| ct_error = Some(e)).ok();
+        ct_child = cyclictest::spawn(&ct_run)
+            .map_err(|e| ct_error = Some(e))
+            .ok();
     }
     if let Some(child) = ct_child {
         match cyclictest::finish(child) {
@@ -184,22 +188,87 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
     );
     let late = &r.stats.lateness_total;
     let q = |p: f64| (late.count() > 0).then(|| late.quantile_us(p));
-    s.figure(Figure::new("lateness_p50_us", "wake-up lateness p50", q(0.5), "us"));
-    s.figure(Figure::new("lateness_p99_us", "wake-up lateness p99", q(0.99), "us"));
-    s.figure(Figure::new("lateness_p999_us", "wake-up lateness p99.9", q(0.999), "us"));
-    s.figure(Figure::new("lateness_max_us", "wake-up lateness max", Some(late.max_us()), "us"));
+    s.figure(Figure::new(
+        "lateness_p50_us",
+        "wake-up lateness p50",
+        q(0.5),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "lateness_p99_us",
+        "wake-up lateness p99",
+        q(0.99),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "lateness_p999_us",
+        "wake-up lateness p99.9",
+        q(0.999),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "lateness_max_us",
+        "wake-up lateness max",
+        Some(late.max_us()),
+        "us",
+    ));
     let comp = &r.stats.compute_total;
     let cq = |p: f64| (comp.count() > 0).then(|| comp.quantile_us(p));
-    s.figure(Figure::new("compute_p50_us", "compute per tick p50", cq(0.5), "us"));
-    s.figure(Figure::new("compute_p99_us", "compute per tick p99", cq(0.99), "us"));
-    s.figure(Figure::new("compute_max_us", "compute per tick max", Some(comp.max_us()), "us"));
-    s.figure(Figure::new("missed_ticks", "missed ticks", Some(r.summary.missed_ticks as f64), ""));
-    s.figure(Figure::new("overruns", "overruns", Some(r.summary.overruns as f64), ""));
+    s.figure(Figure::new(
+        "compute_p50_us",
+        "compute per tick p50",
+        cq(0.5),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "compute_p99_us",
+        "compute per tick p99",
+        cq(0.99),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "compute_max_us",
+        "compute per tick max",
+        Some(comp.max_us()),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "missed_ticks",
+        "missed ticks",
+        Some(r.summary.missed_ticks as f64),
+        "",
+    ));
+    s.figure(Figure::new(
+        "overruns",
+        "overruns",
+        Some(r.summary.overruns as f64),
+        "",
+    ));
     let ctq = |p: f64| ct.and_then(|c| c.quantile_us(p));
-    s.figure(Figure::new("cyclictest_p50_us", "cyclictest lateness p50", ctq(0.5), "us"));
-    s.figure(Figure::new("cyclictest_p99_us", "cyclictest lateness p99", ctq(0.99), "us"));
-    s.figure(Figure::new("cyclictest_p999_us", "cyclictest lateness p99.9", ctq(0.999), "us"));
-    s.figure(Figure::new("cyclictest_max_us", "cyclictest lateness max", ct.map(|c| c.max_us), "us"));
+    s.figure(Figure::new(
+        "cyclictest_p50_us",
+        "cyclictest lateness p50",
+        ctq(0.5),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "cyclictest_p99_us",
+        "cyclictest lateness p99",
+        ctq(0.99),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "cyclictest_p999_us",
+        "cyclictest lateness p99.9",
+        ctq(0.999),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "cyclictest_max_us",
+        "cyclictest lateness max",
+        ct.map(|c| c.max_us),
+        "us",
+    ));
     let ratio = match (q(0.99), ctq(0.99)) {
         (Some(a), Some(b)) if b > 0.0 => Some(a / b),
         _ => None,
@@ -216,8 +285,11 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
     );
     s.detail("walking_ticks", json!(r.walking_ticks));
     if let Some(c) = ct {
-        s.detail("cyclictest", json!({"samples": c.total, "overflows": c.overflows,
-                                      "min_us": c.min_us, "avg_us": c.avg_us}));
+        s.detail(
+            "cyclictest",
+            json!({"samples": c.total, "overflows": c.overflows,
+                                      "min_us": c.min_us, "avg_us": c.avg_us}),
+        );
     }
     s.note(format!(
         "the robot walked (trot, 2 Hz) for {} of {} ticks; the rest is the stand-up ramp",

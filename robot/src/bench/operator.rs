@@ -17,7 +17,11 @@ pub fn free_port() -> Result<u16, String> {
 
 /// A session in `mode` (`peer`, `client` or `router`) with no scouting, listening on `listen`
 /// and connecting to `connect` only.
-pub fn session(mode: &str, listen: &[String], connect: &[String]) -> Result<zenoh::Session, String> {
+pub fn session(
+    mode: &str,
+    listen: &[String],
+    connect: &[String],
+) -> Result<zenoh::Session, String> {
     let list = |items: &[String]| serde_json::to_string(items).unwrap_or_else(|_| "[]".into());
     let mut config = zenoh::Config::default();
     for (key, value) in [
@@ -37,12 +41,19 @@ pub fn session(mode: &str, listen: &[String], connect: &[String]) -> Result<zeno
 }
 
 /// Waits until every robot's liveliness token is visible, at most `timeout`.
-pub fn wait_for_robots(session: &zenoh::Session, keys: &[Keys], timeout: Duration) -> Result<(), String> {
+pub fn wait_for_robots(
+    session: &zenoh::Session,
+    keys: &[Keys],
+    timeout: Duration,
+) -> Result<(), String> {
     let deadline = Instant::now() + timeout;
     for k in keys {
         loop {
             if Instant::now() > deadline {
-                return Err(format!("robot {} did not appear within {timeout:?}", k.robot_id()));
+                return Err(format!(
+                    "robot {} did not appear within {timeout:?}",
+                    k.robot_id()
+                ));
             }
             let replies = session
                 .liveliness()
@@ -50,7 +61,12 @@ pub fn wait_for_robots(session: &zenoh::Session, keys: &[Keys], timeout: Duratio
                 .timeout(Duration::from_millis(500))
                 .wait()
                 .map_err(|e| format!("liveliness query failed: {e}"))?;
-            if replies.recv_timeout(Duration::from_millis(600)).ok().flatten().is_some() {
+            if replies
+                .recv_timeout(Duration::from_millis(600))
+                .ok()
+                .flatten()
+                .is_some()
+            {
                 break;
             }
         }

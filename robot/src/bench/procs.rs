@@ -28,14 +28,27 @@ pub fn write_zenoh_config(dir: &Path, name: &str, zenoh_toml: &str) -> Result<Pa
 
 impl RobotProcess {
     /// Starts `stoch-robot --config <config> --sim --robot-id <id> --rate <hz> [extra...]`.
-    pub fn spawn(config: &Path, robot_id: &str, rate_hz: f64, extra: &[String]) -> Result<Self, String> {
-        let exe = std::env::current_exe().map_err(|e| format!("cannot find this program's path: {e}"))?;
+    pub fn spawn(
+        config: &Path,
+        robot_id: &str,
+        rate_hz: f64,
+        extra: &[String],
+    ) -> Result<Self, String> {
+        let exe =
+            std::env::current_exe().map_err(|e| format!("cannot find this program's path: {e}"))?;
         let log = config.with_file_name(format!("{robot_id}.log"));
-        let log_file = std::fs::File::create(&log).map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+        let log_file = std::fs::File::create(&log)
+            .map_err(|e| format!("cannot create {}: {e}", log.display()))?;
         let child = Command::new(&exe)
             .arg("--config")
             .arg(config)
-            .args(["--sim", "--robot-id", robot_id, "--rate", &rate_hz.to_string()])
+            .args([
+                "--sim",
+                "--robot-id",
+                robot_id,
+                "--rate",
+                &rate_hz.to_string(),
+            ])
             .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -112,7 +125,9 @@ pub fn cpu_seconds(pid: &str) -> Option<f64> {
 /// A `/proc/<pid>/status` field in KiB (`VmRSS`, `VmHWM`).
 pub fn status_kib(pid: &str, field: &str) -> Option<u64> {
     let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let line = text.lines().find(|l| l.starts_with(field) && l[field.len()..].starts_with(':'))?;
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(field) && l[field.len()..].starts_with(':'))?;
     line.split_whitespace().nth(1)?.parse().ok()
 }
 

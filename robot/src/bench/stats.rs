@@ -106,7 +106,10 @@ mod tests {
     fn summary_uses_exact_ranks() {
         let samples: Vec<i64> = (1..=1000).map(|k| k * 1000).collect();
         let s = Summary::of_ns(&samples).unwrap();
-        assert_eq!((s.p50_us, s.p99_us, s.p999_us, s.max_us), (500.0, 990.0, 999.0, 1000.0));
+        assert_eq!(
+            (s.p50_us, s.p99_us, s.p999_us, s.max_us),
+            (500.0, 990.0, 999.0, 1000.0)
+        );
         assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
     }
 }

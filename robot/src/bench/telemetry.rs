@@ -13,7 +13,7 @@ use serde_json::json;
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use stoch_protocol::{CpgFrame, ImuFrame, JointsFrame, Keys, LoopHealth, TelemetryKind, WireMessage};
+use stoch_protocol::{CpgFrame, ImuFrame, JointsFrame, Keys, LoopHealth, WireMessage};
 use zenoh::Wait;
 
 #[derive(Clone, Copy, Debug)]
@@ -65,15 +65,26 @@ fn tick_of(key: &str, encoding: &str, payload: &[u8]) -> Option<(String, &'stati
     }
     let enc = Some(encoding);
     let (name, tick, stamp) = match kind {
-        "joints" => JointsFrame::decode(enc, payload).ok().map(|f| ("joints", f.tick, f.stamp_ns))?,
-        "cpg" => CpgFrame::decode(enc, payload).ok().map(|f| ("cpg", f.tick, f.stamp_ns))?,
-        "imu" => ImuFrame::decode(enc, payload).ok().map(|f| ("imu", f.tick, f.stamp_ns))?,
+        "joints" => JointsFrame::decode(enc, payload)
+            .ok()
+            .map(|f| ("joints", f.tick, f.stamp_ns))?,
+        "cpg" => CpgFrame::decode(enc, payload)
+            .ok()
+            .map(|f| ("cpg", f.tick, f.stamp_ns))?,
+        "imu" => ImuFrame::decode(enc, payload)
+            .ok()
+            .map(|f| ("imu", f.tick, f.stamp_ns))?,
         _ => return None,
     };
     Some((robot.to_string(), name, tick, stamp))
 }
 
-fn subscribe(s: &zenoh::Session, key: String, streams: Streams, drops: Arc<Mutex<BTreeMap<String, u64>>>) -> Result<zenoh::pubsub::Subscriber<()>, String> {
+fn subscribe(
+    s: &zenoh::Session,
+    key: String,
+    streams: Streams,
+    drops: Arc<Mutex<BTreeMap<String, u64>>>,
+) -> Result<zenoh::pubsub::Subscriber<()>, String> {
     s.declare_subscriber(key.clone())
         .callback(move |sample| {
             let now = monotonic_now_ns();
@@ -81,7 +92,10 @@ fn subscribe(s: &zenoh::Session, key: String, streams: Streams, drops: Arc<Mutex
             let encoding = sample.encoding().to_string();
             let payload = sample.payload().to_bytes();
             if key.ends_with("/telemetry/loop") {
-                if let (Ok(h), Some(robot)) = (LoopHealth::decode(Some(&encoding), &payload), key.split('/').nth(1)) {
+                if let (Ok(h), Some(robot)) = (
+                    LoopHealth::decode(Some(&encoding), &payload),
+                    key.split('/').nth(1),
+                ) {
                     if let Ok(mut d) = drops.lock() {
                         d.insert(robot.to_string(), h.telemetry_drops);
                     }
@@ -90,7 +104,9 @@ fn subscribe(s: &zenoh::Session, key: String, streams: Streams, drops: Arc<Mutex
             }
             if let Some((robot, kind, tick, stamp)) = tick_of(key, &encoding, &payload) {
                 if let Ok(mut map) = streams.lock() {
-                    map.entry((robot, kind)).or_default().on_frame(tick, stamp, now);
+                    map.entry((robot, kind))
+                        .or_default()
+                        .on_frame(tick, stamp, now);
                 }
             }
         })
@@ -102,15 +118,46 @@ fn loss_figures(s: &mut Section, streams: &[&Stream], prefix: &str) {
     let expected: u64 = streams.iter().map(|x| x.expected()).sum();
     let lost: u64 = streams.iter().map(|x| x.lost).sum();
     let received: u64 = streams.iter().map(|x| x.received).sum();
-    let latency: Vec<i64> = streams.iter().flat_map(|x| x.latency_ns.iter().copied()).collect();
+    let latency: Vec<i64> = streams
+        .iter()
+        .flat_map(|x| x.latency_ns.iter().copied())
+        .collect();
     let lat = Summary::of_ns(&latency);
-    s.figure(Figure::new(&format!("{prefix}frames"), "frames received", Some(received as f64), ""));
-    s.figure(Figure::new(&format!("{prefix}lost"), "frames lost (tick gaps)", Some(lost as f64), "").at_most(0.0));
+    s.figure(Figure::new(
+        &format!("{prefix}frames"),
+        "frames received",
+        Some(received as f64),
+        "",
+    ));
+    s.figure(
+        Figure::new(
+            &format!("{prefix}lost"),
+            "frames lost (tick gaps)",
+            Some(lost as f64),
+            "",
+        )
+        .at_most(0.0),
+    );
     let pct = (expected > 0).then(|| 100.0 * lost as f64 / expected as f64);
     s.figure(Figure::new(&format!("{prefix}loss_pct"), "loss", pct, "%"));
-    s.figure(Figure::new(&format!("{prefix}latency_p50_us"), "latency (stamp -> receive) p50", lat.map(|l| l.p50_us), "us"));
-    s.figure(Figure::new(&format!("{prefix}latency_p99_us"), "latency (stamp -> receive) p99", lat.map(|l| l.p99_us), "us"));
-    s.figure(Figure::new(&format!("{prefix}latency_max_us"), "latency (stamp -> receive) max", lat.map(|l| l.max_us), "us"));
+    s.figure(Figure::new(
+        &format!("{prefix}latency_p50_us"),
+        "latency (stamp -> receive) p50",
+        lat.map(|l| l.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        &format!("{prefix}latency_p99_us"),
+        "latency (stamp -> receive) p99",
+        lat.map(|l| l.p99_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        &format!("{prefix}latency_max_us"),
+        "latency (stamp -> receive) max",
+        lat.map(|l| l.max_us),
+        "us",
+    ));
     let ooo: u64 = streams.iter().map(|x| x.out_of_order).sum();
     if ooo > 0 {
         s.note(format!("{ooo} frames arrived out of order or twice"));
@@ -125,20 +172,32 @@ pub fn run_single(o: &TelemetryOptions) -> Section {
 fn single(o: &TelemetryOptions) -> Result<Section, String> {
     let dir = scratch_dir()?;
     let port = free_port()?;
-    let config = write_zenoh_config(&dir, "telemetry", &format!(
-        "listen = [\"tcp/127.0.0.1:{port}\"]\nmulticast_scouting = false\ngossip_scouting = false"))?;
+    let config = write_zenoh_config(
+        &dir,
+        "telemetry",
+        &format!(
+        "listen = [\"tcp/127.0.0.1:{port}\"]\nmulticast_scouting = false\ngossip_scouting = false"),
+    )?;
     let id = "bench-telemetry";
     let mut robot = RobotProcess::spawn(&config, id, o.rate_hz, &[])?;
     let client = session("peer", &[], &[format!("tcp/127.0.0.1:{port}")])?;
     let keys = Keys::new(id).map_err(|e| e.to_string())?;
-    wait_for_robots(&client, std::slice::from_ref(&keys), Duration::from_secs(20)).map_err(|e| {
-        robot.check_alive().err().unwrap_or(e)
-    })?;
+    wait_for_robots(
+        &client,
+        std::slice::from_ref(&keys),
+        Duration::from_secs(20),
+    )
+    .map_err(|e| robot.check_alive().err().unwrap_or(e))?;
     let streams: Streams = Arc::default();
     let drops = Arc::default();
     let _operator = BenchOperator::start(client.clone(), vec![keys.clone()])?;
     std::thread::sleep(Duration::from_secs(2)); // stand up and start walking
-    let sub = subscribe(&client, keys.telemetry_all(), streams.clone(), Arc::clone(&drops))?;
+    let sub = subscribe(
+        &client,
+        keys.telemetry_all(),
+        streams.clone(),
+        Arc::clone(&drops),
+    )?;
     let pid = robot.pid().to_string();
     let (cpu0, t0) = (cpu_seconds(&pid), Instant::now());
     let mut alive = Ok(());
@@ -158,12 +217,37 @@ fn single(o: &TelemetryOptions) -> Result<Section, String> {
     let all: Vec<&Stream> = map.values().collect();
     loss_figures(&mut s, &all, "");
     let cpu = cpu0.zip(cpu1).map(|(a, b)| 100.0 * (b - a) / window);
-    s.figure(Figure::new("robot_cpu_pct", "robot CPU (% of one core)", cpu, "%"));
-    s.figure(Figure::new("robot_rss_mib", "robot resident memory", rss.map(|k| k as f64 / 1024.0), "MiB"));
+    s.figure(Figure::new(
+        "robot_cpu_pct",
+        "robot CPU (% of one core)",
+        cpu,
+        "%",
+    ));
+    s.figure(Figure::new(
+        "robot_rss_mib",
+        "robot resident memory",
+        rss.map(|k| k as f64 / 1024.0),
+        "MiB",
+    ));
     let robot_drops = drops.lock().ok().and_then(|d| d.get(id).copied());
-    s.figure(Figure::new("robot_ring_drops", "robot telemetry ring drops", robot_drops.map(|d| d as f64), "").at_most(0.0));
-    let per: serde_json::Map<String, serde_json::Value> = map.iter().map(|((_, k), x)|
-        (k.to_string(), json!({"received": x.received, "lost": x.lost, "expected": x.expected()}))).collect();
+    s.figure(
+        Figure::new(
+            "robot_ring_drops",
+            "robot telemetry ring drops",
+            robot_drops.map(|d| d as f64),
+            "",
+        )
+        .at_most(0.0),
+    );
+    let per: serde_json::Map<String, serde_json::Value> = map
+        .iter()
+        .map(|((_, k), x)| {
+            (
+                k.to_string(),
+                json!({"received": x.received, "lost": x.lost, "expected": x.expected()}),
+            )
+        })
+        .collect();
     s.detail("streams", json!(per));
     s.note("the robot runs with its defaults (JSON mirror on); frames are counted on the postcard keys");
     Ok(s)
@@ -187,7 +271,10 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
         robots.push(RobotProcess::spawn(&config, id, o.rate_hz, &[])?);
     }
     let client = session("client", &[], std::slice::from_ref(&endpoint))?;
-    let keys: Vec<Keys> = ids.iter().map(|id| Keys::new(id).map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
+    let keys: Vec<Keys> = ids
+        .iter()
+        .map(|id| Keys::new(id).map_err(|e| e.to_string()))
+        .collect::<Result<_, _>>()?;
     if let Err(e) = wait_for_robots(&client, &keys, Duration::from_secs(60)) {
         let dead = robots.iter_mut().find_map(|r| r.check_alive().err());
         return Err(dead.unwrap_or(e));
@@ -195,7 +282,12 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
     let _operator = BenchOperator::start(client.clone(), keys.clone())?;
     std::thread::sleep(Duration::from_secs(2));
     let streams: Streams = Arc::default();
-    let sub = subscribe(&client, "stoch/*/telemetry/joints".into(), streams.clone(), Arc::default())?;
+    let sub = subscribe(
+        &client,
+        "stoch/*/telemetry/joints".into(),
+        streams.clone(),
+        Arc::default(),
+    )?;
     let pids: Vec<String> = robots.iter().map(|r| r.pid().to_string()).collect();
     let cpu0: Vec<Option<f64>> = pids.iter().map(|p| cpu_seconds(p)).collect();
     let (self0, t0) = (cpu_seconds("self"), Instant::now());
@@ -206,10 +298,17 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
     });
     alive?;
     let window = t0.elapsed().as_secs_f64();
-    let cpu: Vec<Option<f64>> = pids.iter().zip(&cpu0).map(|(p, c0)| {
-        c0.zip(cpu_seconds(p)).map(|(a, b)| 100.0 * (b - a) / window)
-    }).collect();
-    let self_cpu = self0.zip(cpu_seconds("self")).map(|(a, b)| 100.0 * (b - a) / window);
+    let cpu: Vec<Option<f64>> = pids
+        .iter()
+        .zip(&cpu0)
+        .map(|(p, c0)| {
+            c0.zip(cpu_seconds(p))
+                .map(|(a, b)| 100.0 * (b - a) / window)
+        })
+        .collect();
+    let self_cpu = self0
+        .zip(cpu_seconds("self"))
+        .map(|(a, b)| 100.0 * (b - a) / window);
     let rss: Vec<Option<u64>> = pids.iter().map(|p| status_kib(p, "VmRSS")).collect();
     drop(sub);
     for r in &mut robots {
@@ -221,16 +320,47 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
         "scale: {} robot processes walking at {} Hz through one router for {:.0} s, one subscriber on stoch/*/telemetry/joints",
         o.robots, o.rate_hz, window));
     let all: Vec<&Stream> = map.values().collect();
-    let silent = ids.iter().filter(|id| !map.contains_key(&((*id).clone(), "joints"))).count();
+    let silent = ids
+        .iter()
+        .filter(|id| !map.contains_key(&((*id).clone(), "joints")))
+        .count();
     loss_figures(&mut s, &all, "");
-    s.figure(Figure::new("silent_robots", "robots never heard from", Some(silent as f64), "").at_most(0.0));
+    s.figure(
+        Figure::new(
+            "silent_robots",
+            "robots never heard from",
+            Some(silent as f64),
+            "",
+        )
+        .at_most(0.0),
+    );
     let known: Vec<f64> = cpu.iter().flatten().copied().collect();
     let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
-    s.figure(Figure::new("cpu_per_robot_pct", "CPU per robot, mean (% of one core)", mean(&known), "%"));
-    s.figure(Figure::new("cpu_per_robot_max_pct", "CPU per robot, max", known.iter().copied().reduce(f64::max), "%"));
+    s.figure(Figure::new(
+        "cpu_per_robot_pct",
+        "CPU per robot, mean (% of one core)",
+        mean(&known),
+        "%",
+    ));
+    s.figure(Figure::new(
+        "cpu_per_robot_max_pct",
+        "CPU per robot, max",
+        known.iter().copied().reduce(f64::max),
+        "%",
+    ));
     let rss_mib: Vec<f64> = rss.iter().flatten().map(|k| *k as f64 / 1024.0).collect();
-    s.figure(Figure::new("rss_per_robot_mib", "resident memory per robot, mean", mean(&rss_mib), "MiB"));
-    s.figure(Figure::new("router_cpu_pct", "router + subscriber process CPU", self_cpu, "%"));
+    s.figure(Figure::new(
+        "rss_per_robot_mib",
+        "resident memory per robot, mean",
+        mean(&rss_mib),
+        "MiB",
+    ));
+    s.figure(Figure::new(
+        "router_cpu_pct",
+        "router + subscriber process CPU",
+        self_cpu,
+        "%",
+    ));
     let per: serde_json::Map<String, serde_json::Value> = ids.iter().zip(&cpu).zip(&rss).map(|((id, c), r)| {
         let st = map.get(&(id.clone(), "joints"));
         (id.clone(), json!({"cpu_pct": c, "rss_kib": r, "received": st.map(|x| x.received), "lost": st.map(|x| x.lost)}))
@@ -250,6 +380,9 @@ mod tests {
         for tick in [5, 6, 7, 9, 10, 10, 13] {
             s.on_frame(tick, 0, 1000);
         }
-        assert_eq!((s.lost, s.out_of_order, s.expected(), s.received), (3, 1, 9, 7));
+        assert_eq!(
+            (s.lost, s.out_of_order, s.expected(), s.received),
+            (3, 1, 9, 7)
+        );
     }
 }

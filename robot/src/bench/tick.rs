@@ -100,36 +100,81 @@ fn run_python(python: &Path, script: &Path, o: &TickOptions) -> Result<Value, St
 }
 
 pub fn run(o: &TickOptions) -> Section {
-    let mut s = Section::new("tick", "control tick: Rust Controller::step vs Python/numpy, same run".into());
+    let mut s = Section::new(
+        "tick",
+        "control tick: Rust Controller::step vs Python/numpy, same run".into(),
+    );
     let ours = match rust_tick_ns(o.batches, o.ticks_per_batch) {
         Ok(v) => v,
         Err(e) => return Section::failed("tick", e),
     };
     let ours_ns = median(&ours);
-    s.figure(Figure::new("rust_tick_us", "Rust tick, median of batches", ours_ns.map(|n| n / 1000.0), "us").at_most(2.0));
+    s.figure(
+        Figure::new(
+            "rust_tick_us",
+            "Rust tick, median of batches",
+            ours_ns.map(|n| n / 1000.0),
+            "us",
+        )
+        .at_most(2.0),
+    );
     let root = super::workspace_root();
     let script = root.join("bench/numpy_tick.py");
     let python = find_python(o.python.as_deref(), &root);
-    eprintln!("bench tick: timing {} {}", python.display(), script.display());
+    eprintln!(
+        "bench tick: timing {} {}",
+        python.display(),
+        script.display()
+    );
     let py = run_python(&python, &script, o);
     let py_ns = py.as_ref().ok().and_then(|v| v["median_tick_ns"].as_f64());
-    s.figure(Figure::new("python_tick_us", "Python/numpy tick, median of batches", py_ns.map(|n| n / 1000.0), "us"));
+    s.figure(Figure::new(
+        "python_tick_us",
+        "Python/numpy tick, median of batches",
+        py_ns.map(|n| n / 1000.0),
+        "us",
+    ));
     let ratio = ours_ns.zip(py_ns).map(|(r, p)| p / r);
     s.figure(Figure::new("ratio", "Python / Rust (times cheaper)", ratio, "x").at_least(100.0));
     match &py {
         Ok(v) => {
-            let theirs: Vec<f64> = v["pulses_us_after_check"].as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
-            let diff = rust_pulses_after(CHECK_TICKS).ok().filter(|_| theirs.len() == 8).map(|ours| {
-                ours.iter().zip(&theirs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
-            });
-            s.figure(Figure::new("pulse_difference_us", &format!("max pulse difference after {CHECK_TICKS} ticks"), diff, "us").at_most(0.001));
-            s.detail("python", json!({"interpreter": python, "version": v["python"], "numpy": v["numpy"],
-                "batches": v["batches"], "ticks_per_batch": v["ticks_per_batch"]}));
+            let theirs: Vec<f64> = v["pulses_us_after_check"]
+                .as_array()
+                .map(|a| a.iter().filter_map(Value::as_f64).collect())
+                .unwrap_or_default();
+            let diff = rust_pulses_after(CHECK_TICKS)
+                .ok()
+                .filter(|_| theirs.len() == 8)
+                .map(|ours| {
+                    ours.iter()
+                        .zip(&theirs)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                });
+            s.figure(
+                Figure::new(
+                    "pulse_difference_us",
+                    &format!("max pulse difference after {CHECK_TICKS} ticks"),
+                    diff,
+                    "us",
+                )
+                .at_most(0.001),
+            );
+            s.detail(
+                "python",
+                json!({"interpreter": python, "version": v["python"], "numpy": v["numpy"],
+                "batches": v["batches"], "ticks_per_batch": v["ticks_per_batch"]}),
+            );
         }
-        Err(e) => s.note(format!("the Python tick was not timed, so the ratio is unknown: {e}")),
+        Err(e) => s.note(format!(
+            "the Python tick was not timed, so the ratio is unknown: {e}"
+        )),
     }
-    s.detail("rust", json!({"batches": o.batches, "ticks_per_batch": o.ticks_per_batch,
-        "batch_ns_per_tick": ours}));
+    s.detail(
+        "rust",
+        json!({"batches": o.batches, "ticks_per_batch": o.ticks_per_batch,
+        "batch_ns_per_tick": ours}),
+    );
     s.note("both: steady trot at 2 Hz, dt 20 ms, 4 legs: CPG, basis, foot filter, IK, limits, servo map");
     s
 }
