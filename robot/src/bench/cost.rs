@@ -3,7 +3,7 @@
 
 use super::operator::{free_port, session, wait_for_robots, BenchOperator};
 use super::procs::{cpu_seconds, scratch_dir, status_kib, write_zenoh_config, RobotProcess};
-use super::report::{Figure, Section};
+use super::report::{utc_of, Figure, Section};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -60,82 +60,89 @@ fn binary_figures(s: &mut Section, dir: &Path) {
             .join("stoch-robot")
     });
     let targets = [
-        ("host", host.clone(), "strip"),
+        ("host", host, "strip"),
         ("aarch64", aarch64, "aarch64-linux-gnu-strip"),
     ];
     for (name, path, tool) in targets {
         let built = path.as_ref().filter(|p| p.is_file());
-        let unstripped = built
-            .and_then(|p| std::fs::metadata(p).ok())
-            .map(|m| m.len());
-        let stripped = built.map(|p| stripped_size(p, tool, dir));
-        let value = match &stripped {
-            Some(Ok(size)) => Some(mib(*size)),
+        let meta = built.and_then(|p| std::fs::metadata(p).ok());
+        let unstripped = meta.as_ref().map(|m| m.len());
+        let modified = meta.and_then(|m| m.modified().ok()).map(utc_of);
+        let value = match built.map(|p| stripped_size(p, tool, dir)) {
+            Some(Ok(size)) => Some(mib(size)),
             Some(Err(e)) => {
                 s.note(format!("{name} binary not stripped: {e}"));
                 None
             }
             None => {
-                let where_ = path
+                let at = path
                     .as_ref()
                     .map_or("?".into(), |p| p.display().to_string());
-                s.note(format!("{name} binary not built ({where_} does not exist)"));
+                s.note(format!("{name} binary not built ({at} does not exist)"));
                 None
             }
         };
+        let label = format!("{name} binary, stripped");
         s.figure(Figure::new(
             &format!("{name}_stripped_mib"),
-            &format!("{name} binary, stripped"),
+            &label,
             value,
             "MiB",
         ));
-        s.figure(Figure::new(
-            &format!("{name}_unstripped_mib"),
-            &format!("{name} binary as built"),
-            unstripped.map(mib),
-            "MiB",
-        ));
+        let label = format!("{name} binary as built (debug = 1)");
+        let key = format!("{name}_unstripped_mib");
+        s.figure(Figure::new(&key, &label, unstripped.map(mib), "MiB"));
+        if let (Some(when), true) = (&modified, name != "host") {
+            s.note(format!(
+                "the {name} binary was built at {when}; it may predate this commit"
+            ));
+        }
         s.detail(
             &format!("{name}_binary"),
-            json!({"path": path, "profile": profile}),
+            json!({"path": path, "profile": profile, "modified": modified}),
         );
     }
     if profile != "release" {
         s.note(format!(
-            "this is a {profile} build; sizes are for `release` only when run from target/release"
+            "this is a {profile} build; run from target/release for release sizes"
         ));
     }
 }
 
 pub fn run(o: &CostOptions) -> Section {
-    let mut s = Section::new(
-        "cost",
-        format!(
-            "cost: robot process walking at {} Hz for {:.0} s; binary sizes",
-            o.rate_hz, o.seconds
-        ),
+    let title = format!(
+        "cost: a robot process walking at {} Hz for {:.0} s (with and without mlockall); binary sizes",
+        o.rate_hz, o.seconds
     );
-    if let Err(e) = robot_figures(&mut s, o) {
-        s.error = Some(e);
+    let mut s = Section::new("cost", title);
+    let no_realtime = ["--no-realtime".to_string()];
+    for (label, extra) in [("", &[][..]), ("unlocked_", &no_realtime[..])] {
+        if let Err(e) = robot_figures(&mut s, o, label, extra) {
+            s.error = Some(e);
+        }
     }
     match scratch_dir() {
         Ok(dir) => binary_figures(&mut s, &dir),
         Err(e) => s.note(e),
     }
+    s.note("with mlockall (the default where permitted) every mapped page is resident, so VmRSS is larger");
     s
 }
 
-fn robot_figures(s: &mut Section, o: &CostOptions) -> Result<(), String> {
+fn robot_figures(
+    s: &mut Section,
+    o: &CostOptions,
+    label: &str,
+    extra: &[String],
+) -> Result<(), String> {
     let dir = scratch_dir()?;
     let port = free_port()?;
-    let config = write_zenoh_config(
-        &dir,
-        "cost",
-        &format!(
-        "listen = [\"tcp/127.0.0.1:{port}\"]\nmulticast_scouting = false\ngossip_scouting = false"),
-    )?;
+    let zenoh = format!(
+        "listen = [\"tcp/127.0.0.1:{port}\"]\nmulticast_scouting = false\ngossip_scouting = false"
+    );
+    let config = write_zenoh_config(&dir, "cost", &zenoh)?;
     let id = "bench-cost";
-    let mut robot = RobotProcess::spawn(&config, id, o.rate_hz, &[])?;
+    let mut robot = RobotProcess::spawn(&config, id, o.rate_hz, extra)?;
     let client = session("peer", &[], &[format!("tcp/127.0.0.1:{port}")])?;
     let keys = Keys::new(id).map_err(|e| e.to_string())?;
     wait_for_robots(
@@ -153,32 +160,27 @@ fn robot_figures(s: &mut Section, o: &CostOptions) -> Result<(), String> {
         alive.is_ok()
     });
     alive?;
+    let window = t0.elapsed().as_secs_f64();
     let cpu = cpu0
         .zip(cpu_seconds(&pid))
-        .map(|(a, b)| 100.0 * (b - a) / t0.elapsed().as_secs_f64());
-    let rss = status_kib(&pid, "VmRSS");
-    let hwm = status_kib(&pid, "VmHWM");
+        .map(|(a, b)| 100.0 * (b - a) / window);
+    let kib = |field| status_kib(&pid, field).map(|k| k as f64 / 1024.0);
+    let (rss, hwm) = (kib("VmRSS"), kib("VmHWM"));
     drop(operator);
     robot.stop();
-    let kib = |k: Option<u64>| k.map(|k| k as f64 / 1024.0);
-    s.figure(Figure::new(
-        "robot_rss_mib",
-        "robot resident memory (VmRSS)",
-        kib(rss),
-        "MiB",
-    ));
-    s.figure(Figure::new(
-        "robot_peak_rss_mib",
-        "robot peak resident memory (VmHWM)",
-        kib(hwm),
-        "MiB",
-    ));
-    s.figure(Figure::new(
-        "robot_cpu_pct",
-        "robot CPU, walking, one subscriber-less operator",
-        cpu,
-        "%",
-    ));
-    s.note("the robot locks its memory (mlockall) when permitted, so VmRSS includes every mapped page it touched");
+    let what = if label.is_empty() {
+        "robot (mlockall)"
+    } else {
+        "robot --no-realtime"
+    };
+    let figures = [
+        ("rss_mib", "resident memory (VmRSS)", rss, "MiB"),
+        ("peak_rss_mib", "peak resident memory (VmHWM)", hwm, "MiB"),
+        ("cpu_pct", "CPU, walking (% of one core)", cpu, "%"),
+    ];
+    for (key, text, value, unit) in figures {
+        let key = format!("robot_{label}{key}");
+        s.figure(Figure::new(&key, &format!("{what} {text}"), value, unit));
+    }
     Ok(())
 }

@@ -156,19 +156,26 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
     let start = std::time::Instant::now();
     let mut next_line = 1.0;
     for i in 0..rounds {
-        let t = monotonic_now_ns();
-        client
-            .put(scratch.as_str(), t.to_le_bytes().to_vec())
-            .wait()
-            .map_err(|e| format!("put failed: {e}"))?;
-        std::thread::sleep(Duration::from_millis(2));
+        // The raw put and the command go back to back, in alternating order, so both meet
+        // the same conditions on a shared machine.
+        let raw_put = || -> Result<(), String> {
+            let t = monotonic_now_ns();
+            client
+                .put(scratch.as_str(), t.to_le_bytes().to_vec())
+                .wait()
+                .map_err(|e| format!("put failed: {e}"))
+        };
         let command = Command::Frequency(if i % 2 == 0 { 1.0 } else { 1.1 });
+        if i % 2 == 0 {
+            raw_put()?;
+        }
         put_ns.push(monotonic_now_ns());
         send(&client, &keys, &command)?;
+        if i % 2 == 1 {
+            raw_put()?;
+        }
         let jitter_ms = (i * 7 % 13) as f64;
-        std::thread::sleep(Duration::from_secs_f64(
-            (spacing_ms + jitter_ms - 2.0) / 1000.0,
-        ));
+        std::thread::sleep(Duration::from_secs_f64((spacing_ms + jitter_ms) / 1000.0));
         if start.elapsed().as_secs_f64() >= next_line {
             eprintln!(
                 "bench latency: {:.0}/{:.0} s, {i} commands",

@@ -292,7 +292,7 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
         );
     }
     s.note(format!(
-        "the robot walked (trot, 2 Hz) for {} of {} ticks; the rest is the stand-up ramp",
+        "the robot was in walk mode (trot, 2 Hz) for {} of {} ticks (the network side is a helper thread: heartbeats, draining telemetry)",
         r.walking_ticks, r.summary.ticks
     ));
     s.note("percentiles: upper edge of the 1 us bucket holding rank ceil(q*n), for both");

@@ -83,13 +83,18 @@ impl RobotProcess {
         }
     }
 
-    /// SIGTERM (the robot sits and relaxes) and waits up to 5 s, then SIGKILL.
-    pub fn stop(&mut self) {
-        if let Ok(pid) = i32::try_from(self.child.id()) {
+    /// Sends SIGTERM: the robot sits, relaxes and exits.
+    pub fn terminate(&mut self) {
+        if let (Ok(None), Ok(pid)) = (self.child.try_wait(), i32::try_from(self.child.id())) {
             // SAFETY: kill on the pid of a child we started and have not reaped yet.
             unsafe { libc::kill(pid, libc::SIGTERM) };
         }
-        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    }
+
+    /// SIGTERM and waits up to 10 s for the robot to sit and exit, then SIGKILL.
+    pub fn stop(&mut self) {
+        self.terminate();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
         while std::time::Instant::now() < deadline {
             if let Ok(Some(_)) = self.child.try_wait() {
                 return;

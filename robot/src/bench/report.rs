@@ -137,7 +137,12 @@ pub fn machine() -> Value {
 
 /// UTC now as `YYYY-MM-DDTHH:MM:SSZ` (civil-from-days, no date crate needed).
 pub fn utc_now() -> String {
-    let secs = std::time::SystemTime::now()
+    utc_of(std::time::SystemTime::now())
+}
+
+/// A time as `YYYY-MM-DDTHH:MM:SSZ`.
+pub fn utc_of(time: std::time::SystemTime) -> String {
+    let secs = time
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs() as i64)
         .unwrap_or(0);

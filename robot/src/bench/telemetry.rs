@@ -311,9 +311,8 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
         .map(|(a, b)| 100.0 * (b - a) / window);
     let rss: Vec<Option<u64>> = pids.iter().map(|p| status_kib(p, "VmRSS")).collect();
     drop(sub);
-    for r in &mut robots {
-        r.stop();
-    }
+    robots.iter_mut().for_each(RobotProcess::terminate);
+    robots.iter_mut().for_each(RobotProcess::stop);
     let _ = router.close().wait();
     let map = streams.lock().map(|m| m.clone()).unwrap_or_default();
     let mut s = Section::new("scale", format!(

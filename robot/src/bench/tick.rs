@@ -17,6 +17,8 @@ use stoch_protocol::Setpoints;
 /// Ticks after which the pulses of both implementations are compared.
 pub const CHECK_TICKS: usize = 500;
 const DT_S: f64 = 0.02;
+/// DESIGN.md 7: "the Stoch group's own Python controller ... takes about 17 µs a tick".
+const QUOTED_STOCH_PYTHON_NS: f64 = 17_000.0;
 
 #[derive(Clone, Debug)]
 pub struct TickOptions {
@@ -136,6 +138,13 @@ pub fn run(o: &TickOptions) -> Section {
     ));
     let ratio = ours_ns.zip(py_ns).map(|(r, p)| p / r);
     s.figure(Figure::new("ratio", "Python / Rust (times cheaper)", ratio, "x").at_least(100.0));
+    let quoted = ours_ns.map(|r| QUOTED_STOCH_PYTHON_NS / r);
+    s.figure(Figure::new(
+        "ratio_to_quoted_17us",
+        "17 us (DESIGN.md's figure for Stoch's Python) / Rust",
+        quoted,
+        "x",
+    ));
     match &py {
         Ok(v) => {
             let theirs: Vec<f64> = v["pulses_us_after_check"]
@@ -175,6 +184,7 @@ pub fn run(o: &TickOptions) -> Section {
         json!({"batches": o.batches, "ticks_per_batch": o.ticks_per_batch,
         "batch_ns_per_tick": ours}),
     );
+    s.note("the ratio to DESIGN.md's quoted 17 us is not measured here (their code and machine); it is shown for honesty");
     s.note("both: steady trot at 2 Hz, dt 20 ms, 4 legs: CPG, basis, foot filter, IK, limits, servo map");
     s
 }
