@@ -99,6 +99,8 @@ pub enum Cmd {
         #[arg(long, value_name = "S")]
         seconds: Option<f64>,
     },
+    /// Make a CA and the robot's, operators' and viewers' TLS certificates (for robot-mtls.json5)
+    GenCerts(crate::certs::GenCertsArgs),
     /// Start a simulated robot in this process on loopback and open the dashboard on it
     Demo {
         /// Port the simulated robot listens on (127.0.0.1)
@@ -211,7 +213,10 @@ fn code_of(e: &anyhow::Error) -> u8 {
 
 /// Runs a parsed command line; returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
-    let dashboard = matches!(cli.command, None | Some(Cmd::Dashboard) | Some(Cmd::Demo { .. }));
+    let dashboard = matches!(
+        cli.command,
+        None | Some(Cmd::Dashboard) | Some(Cmd::Demo { .. })
+    );
     if let Err(e) = init_logging(&cli.common, dashboard) {
         eprintln!("error: {e:#}");
         return ExitCode::from(1);
@@ -240,7 +245,11 @@ fn dispatch(cli: Cli) -> Result<u8> {
             run_dashboard(options)?;
             Ok(0)
         }
-        Cmd::Demo { port, robot_id, robot_config } => {
+        Cmd::Demo {
+            port,
+            robot_id,
+            robot_config,
+        } => {
             let mut options = DemoOptions::new(port, robot_id);
             options.robot_config = robot_config;
             options.heartbeat_hz = common.heartbeat_hz;
@@ -249,6 +258,15 @@ fn dispatch(cli: Cli) -> Result<u8> {
             }
             run_demo(options)?;
             Ok(0)
+        }
+        Cmd::GenCerts(args) => {
+            if common.operator.is_some() {
+                return Err(anyhow!(
+                    "--operator is the operator id of the other subcommands; name operator \
+                     certificates with --operator-cert NAME"
+                ));
+            }
+            crate::certs::run(&args)
         }
         Cmd::Send {
             setting,

@@ -6,6 +6,7 @@
 //! [`tui::run_dashboard`] (or [`tui::dashboard`] from async code) with
 //! [`session::SessionOptions::loopback`].
 
+pub mod certs;
 pub mod cli;
 pub mod demo;
 pub mod link;
