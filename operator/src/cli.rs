@@ -52,6 +52,15 @@ pub struct CommonArgs {
     /// Zenoh password (prefer the environment variable to the command line)
     #[arg(long, env = "STOCH_PASSWORD", hide_env_values = true, global = true)]
     pub password: Option<String>,
+    /// CA certificate (PEM) that signed the robot's TLS certificate, for tls/ endpoints
+    #[arg(long, value_name = "FILE", global = true)]
+    pub tls_ca: Option<PathBuf>,
+    /// Client certificate (PEM) for mutual TLS; its common name is the role
+    #[arg(long, value_name = "FILE", global = true)]
+    pub tls_cert: Option<PathBuf>,
+    /// Private key (PEM) of --tls-cert
+    #[arg(long, value_name = "FILE", global = true)]
+    pub tls_key: Option<PathBuf>,
     /// More log output (-v info, -vv debug)
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     pub verbose: u8,
@@ -142,6 +151,9 @@ impl CommonArgs {
             config_file: self.zenoh_config.clone(),
             user: self.user.clone(),
             password: self.password.clone(),
+            tls_ca: self.tls_ca.clone(),
+            tls_cert: self.tls_cert.clone(),
+            tls_key: self.tls_key.clone(),
             gossip: true,
         }
     }

@@ -3,6 +3,11 @@
 //! Order: `--zenoh-config FILE` (if given) is loaded first, then the flags override it. Without a
 //! file, the defaults are peer mode and `tcp/127.0.0.1:7447` (the robot's default listener).
 //! Multicast scouting is always off: robots are reached through `--connect` (or a router).
+//!
+//! Security (DESIGN.md section 8, `deploy/zenoh/robot-*.json5`): `--user`/`--password` map to
+//! `transport/auth/usrpwd`, and `--tls-ca`/`--tls-cert`/`--tls-key` to the client side of
+//! `transport/link/tls` (`root_ca_certificate`, `connect_certificate`, `connect_private_key`,
+//! and `enable_mtls`, which makes zenoh present the certificate).
 
 use std::path::PathBuf;
 
@@ -45,6 +50,12 @@ pub struct SessionOptions {
     /// `--user` / `--password`: zenoh user-password authentication (both or neither).
     pub user: Option<String>,
     pub password: Option<String>,
+    /// `--tls-ca FILE`: the CA that signed the robot's TLS certificate (`tls/...` endpoints).
+    pub tls_ca: Option<PathBuf>,
+    /// `--tls-cert FILE` / `--tls-key FILE`: this client's certificate and key for mutual TLS
+    /// (both or neither); the certificate's common name is the role the robot grants.
+    pub tls_cert: Option<PathBuf>,
+    pub tls_key: Option<PathBuf>,
     /// Gossip scouting (on in zenoh by default); tests switch it off so that parallel tests
     /// never find each other.
     pub gossip: bool,
@@ -104,6 +115,39 @@ impl SessionOptions {
             _ => {
                 return Err(anyhow!(
                     "--user and --password go together; give both or neither"
+                ))
+            }
+        }
+        // Zenoh reads the files only when it opens a TLS link, and then says little: check here.
+        let path = |flag: &str, p: &PathBuf| -> Result<serde_json::Value> {
+            if p.is_file() {
+                Ok(json!(p.to_string_lossy()))
+            } else {
+                Err(anyhow!("{flag} {}: there is no such file", p.display()))
+            }
+        };
+        if let Some(ca) = &self.tls_ca {
+            set(
+                "transport/link/tls/root_ca_certificate",
+                path("--tls-ca", ca)?,
+            )?;
+        }
+        match (&self.tls_cert, &self.tls_key) {
+            (Some(cert), Some(key)) => {
+                set(
+                    "transport/link/tls/connect_certificate",
+                    path("--tls-cert", cert)?,
+                )?;
+                set(
+                    "transport/link/tls/connect_private_key",
+                    path("--tls-key", key)?,
+                )?;
+                set("transport/link/tls/enable_mtls", json!(true))?;
+            }
+            (None, None) => {}
+            _ => {
+                return Err(anyhow!(
+                    "--tls-cert and --tls-key go together; give both or neither"
                 ))
             }
         }
