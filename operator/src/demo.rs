@@ -22,7 +22,13 @@ pub struct DemoOptions {
 
 impl DemoOptions {
     pub fn new(port: u16, robot_id: impl Into<String>) -> Self {
-        DemoOptions { port, robot_id: robot_id.into(), robot_config: None, operator: None, heartbeat_hz: 10.0 }
+        DemoOptions {
+            port,
+            robot_id: robot_id.into(),
+            robot_config: None,
+            operator: None,
+            heartbeat_hz: 10.0,
+        }
     }
 
     /// The simulated robot's configuration: the file's (or the defaults), on loopback only.

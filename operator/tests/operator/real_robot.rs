@@ -19,7 +19,13 @@ fn start(prefix: &str) -> (RunningRobot, String, String) {
     (robot, id, demo.endpoint())
 }
 
-fn options(endpoint: &str, robot: &str, setting: Setting, value: &str, local_check: bool) -> SendOptions {
+fn options(
+    endpoint: &str,
+    robot: &str,
+    setting: Setting,
+    value: &str,
+    local_check: bool,
+) -> SendOptions {
     SendOptions {
         session: operator_session(&[endpoint]),
         robot: Some(robot.to_string()),
@@ -41,23 +47,44 @@ async fn every_setpoint_is_accepted_and_shown_in_force() {
         (Setting::Height, "0.18", "height 0.180 m"),
         (Setting::Mode, "stand", "mode stand"),
     ] {
-        let line = send(&options(&ep, &id, setting, value, true)).await.unwrap_or_else(|e| panic!("{value}: {e}"));
+        let line = send(&options(&ep, &id, setting, value, true))
+            .await
+            .unwrap_or_else(|e| panic!("{value}: {e}"));
         assert!(line.contains(shown), "{line} should show {shown}");
     }
-    tokio::task::spawn_blocking(move || robot.stop()).await.expect("join").expect("stops");
+    tokio::task::spawn_blocking(move || robot.stop())
+        .await
+        .expect("join")
+        .expect("stops");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn out_of_range_is_rejected_by_the_real_robot() {
     let (robot, id, ep) = start("real-rej");
-    let err = send(&options(&ep, &id, Setting::Frequency, "5", false)).await.expect_err("rejected");
+    let err = send(&options(&ep, &id, Setting::Frequency, "5", false))
+        .await
+        .expect_err("rejected");
     assert!(matches!(err, SendError::Rejected { .. }), "{err:?}");
     assert_eq!(err.exit_code(), 1);
-    assert!(err.to_string().ends_with("cmd/frequency: 5.0 Hz is out of range; allowed 0.0 to 3.0 Hz"), "{err}");
-    let err = send(&options(&ep, &id, Setting::Mode, "reset", true)).await.expect_err("nothing to reset");
-    assert!(err.to_string().contains("reset only clears an e-stop"), "{err}");
+    assert!(
+        err.to_string()
+            .ends_with("cmd/frequency: 5.0 Hz is out of range; allowed 0.0 to 3.0 Hz"),
+        "{err}"
+    );
+    let err = send(&options(&ep, &id, Setting::Mode, "reset", true))
+        .await
+        .expect_err("nothing to reset");
+    assert!(
+        err.to_string().contains("reset only clears an e-stop"),
+        "{err}"
+    );
     // The setpoint in force is unchanged.
-    let line = send(&options(&ep, &id, Setting::Gait, "trot", true)).await.expect("accepted");
+    let line = send(&options(&ep, &id, Setting::Gait, "trot", true))
+        .await
+        .expect("accepted");
     assert!(line.contains("2.00 Hz"), "{line}");
-    tokio::task::spawn_blocking(move || robot.stop()).await.expect("join").expect("stops");
+    tokio::task::spawn_blocking(move || robot.stop())
+        .await
+        .expect("join")
+        .expect("stops");
 }
