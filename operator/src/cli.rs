@@ -8,6 +8,7 @@ use anyhow::{anyhow, Result};
 use clap::{Args, Parser, Subcommand};
 
 use crate::demo::{run_demo, DemoOptions};
+use crate::hold::{hold, HoldOptions};
 use crate::link::FindError;
 use crate::record::{record, RecordOptions};
 use crate::send::{send, SendOptions, Setting};
@@ -64,7 +65,7 @@ pub struct CommonArgs {
     /// More log output (-v info, -vv debug)
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     pub verbose: u8,
-    /// Dashboard heartbeat rate, 10 to 20 Hz
+    /// Heartbeat rate of the dashboard and `hold`, 10 to 20 Hz
     #[arg(long, value_name = "HZ", default_value_t = 10.0, global = true)]
     pub heartbeat_hz: f64,
     /// Log to this file (the dashboard logs to a file in the temporary directory by default)
@@ -107,6 +108,18 @@ pub enum Cmd {
         /// Stop after this many seconds
         #[arg(long, value_name = "S")]
         seconds: Option<f64>,
+    },
+    /// Hold the robot headless: the operator token and heartbeats until SIGINT or SIGTERM
+    Hold {
+        /// Stop after this many seconds [default: at SIGINT or SIGTERM]
+        #[arg(long, value_name = "S")]
+        seconds: Option<f64>,
+        /// Ask the robot to walk once it follows this operator
+        #[arg(long)]
+        walk: bool,
+        /// Seconds to wait for the robot, and again for each confirmation
+        #[arg(long, value_name = "S", default_value_t = 3.0)]
+        timeout: f64,
     },
     /// Make a CA and the robot's, operators' and viewers' TLS certificates (for robot-mtls.json5)
     GenCerts(crate::certs::GenCertsArgs),
@@ -304,6 +317,26 @@ fn dispatch(cli: Cli) -> Result<u8> {
                     Ok(e.exit_code())
                 }
             }
+        }
+        Cmd::Hold {
+            seconds: secs,
+            walk,
+            timeout,
+        } => {
+            let options = HoldOptions {
+                session,
+                robot,
+                operator: common
+                    .operator
+                    .unwrap_or_else(crate::session::default_operator_id),
+                heartbeat_hz: common.heartbeat_hz,
+                walk,
+                timeout: seconds("--timeout", timeout)?,
+                duration: secs.map(|s| seconds("--seconds", s)).transpose()?,
+            };
+            let stop = crate::tui::shell::stop_requested();
+            runtime()?.block_on(hold(&options, &mut std::io::stdout(), stop))?;
+            Ok(0)
         }
         Cmd::Watch {
             json,

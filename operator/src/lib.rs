@@ -9,6 +9,7 @@
 pub mod certs;
 pub mod cli;
 pub mod demo;
+pub mod hold;
 pub mod link;
 pub mod record;
 pub mod schemas;

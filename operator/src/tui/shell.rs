@@ -246,7 +246,7 @@ async fn drive(session: &Session, robot: &str, operator: &str, feed: &Feed) -> R
 }
 
 /// Resolves on SIGINT or (on Unix) SIGTERM, so that the terminal is restored then too.
-async fn stop_requested() {
+pub(crate) async fn stop_requested() {
     #[cfg(unix)]
     {
         use tokio::signal::unix::{signal, SignalKind};

@@ -9,6 +9,7 @@ mod common;
 mod fake_robot;
 mod fixture;
 mod heartbeat;
+mod hold;
 mod keys;
 mod record;
 mod real_robot;
