@@ -31,17 +31,6 @@ pub fn wait_for_robot(session: &Session, keys: &Keys) {
     );
 }
 
-/// True if `session` sees the liveliness token `key` now.
-pub fn token_present(session: &Session, key: &str) -> bool {
-    let replies = session
-        .liveliness()
-        .get(key)
-        .timeout(Duration::from_millis(500))
-        .wait()
-        .unwrap_or_else(|e| panic!("liveliness query: {e}"));
-    matches!(replies.recv_timeout(Duration::from_millis(600)), Ok(Some(r)) if r.result().is_ok())
-}
-
 /// One decoded sample and when it arrived.
 #[derive(Clone, Debug)]
 pub struct Received {

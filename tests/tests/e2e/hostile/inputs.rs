@@ -6,6 +6,7 @@
 use stoch_protocol::{decode_command_at, Command, CommandKind, Format, Keys, Schema};
 
 /// One sample to put.
+#[derive(Clone, Debug)]
 pub struct Hostile {
     pub key: String,
     pub encoding: Option<String>,
