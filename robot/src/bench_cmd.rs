@@ -151,7 +151,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let mut sections = Vec::new();
     for which in selected {
         eprintln!("bench: running {which:?}");
-        let section = run_one(which, &args);
+        let before = report::cpu_times();
+        let mut section = run_one(which, &args);
+        report::machine_during(&mut section, before);
         if !args.json {
             print!("{}", report::to_text(&section));
         }

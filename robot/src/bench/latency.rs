@@ -103,7 +103,7 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
         Duration::from_secs(10),
     )?;
 
-    let raw = Arc::new(Mutex::new(Vec::<i64>::new()));
+    let raw = Arc::new(Mutex::new(Vec::<(u64, i64)>::new()));
     let raw_cb = raw.clone();
     let scratch = format!("stoch/{}/bench/raw", keys.robot_id());
     let _raw_sub = robot_session
@@ -111,10 +111,13 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
         .callback(move |sample| {
             let now = monotonic_now_ns();
             let bytes = sample.payload().to_bytes();
-            if let Some(t) = bytes.get(..8).and_then(|b| <[u8; 8]>::try_from(b).ok()) {
-                let put_ns = u64::from_le_bytes(t);
+            let word = |at: usize| {
+                let b = bytes.get(at..at + 8)?;
+                Some(u64::from_le_bytes(<[u8; 8]>::try_from(b).ok()?))
+            };
+            if let (Some(put_ns), Some(round)) = (word(0), word(8)) {
                 if let Ok(mut v) = raw_cb.lock() {
-                    v.push(now as i64 - put_ns as i64);
+                    v.push((round, now as i64 - put_ns as i64));
                 }
             }
         })
@@ -159,9 +162,10 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
         // The raw put and the command go back to back, in alternating order, so both meet
         // the same conditions on a shared machine.
         let raw_put = || -> Result<(), String> {
-            let t = monotonic_now_ns();
+            let mut payload = monotonic_now_ns().to_le_bytes().to_vec();
+            payload.extend_from_slice(&(i as u64).to_le_bytes());
             client
-                .put(scratch.as_str(), t.to_le_bytes().to_vec())
+                .put(scratch.as_str(), payload)
                 .wait()
                 .map_err(|e| format!("put failed: {e}"))
         };
@@ -199,12 +203,14 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
 fn report(
     o: &LatencyOptions,
     put_ns: &[u64],
-    raw: &[i64],
+    raw: &[(u64, i64)],
     applied: &[Applied],
     processing: &[i64],
 ) -> Section {
     let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) =
         (vec![], vec![], vec![], 0, 0);
+    let raw_of: std::collections::BTreeMap<u64, i64> = raw.iter().copied().collect();
+    let mut paired = vec![];
     for a in applied {
         let Some(&put) = usize::try_from(a.seq)
             .ok()
@@ -218,15 +224,23 @@ fn report(
             continue;
         }
         arrival.push(a.received_ns as i64 - put as i64);
+        if let Some(r) = raw_of.get(&(a.seq - 1)) {
+            paired.push(a.received_ns as i64 - put as i64 - r);
+        }
         to_tick.push(a.stamp_ns as i64 - put as i64);
         wait.push(a.stamp_ns as i64 - a.received_ns as i64);
         if a.previous_stamp_ns >= a.received_ns {
             missed += 1;
         }
     }
-    let raw = raw.get(WARM_UP_ROUNDS.min(raw.len())..).unwrap_or_default();
+    let raw: Vec<i64> = raw
+        .iter()
+        .filter(|(round, _)| *round as usize >= WARM_UP_ROUNDS)
+        .map(|(_, ns)| *ns)
+        .collect();
+    let d = Summary::of_ns(&paired);
     let (r, ar, p, t, w) = (
-        Summary::of_ns(raw),
+        Summary::of_ns(&raw),
         Summary::of_ns(&arrival),
         Summary::of_ns(processing),
         Summary::of_ns(&to_tick),
@@ -278,10 +292,17 @@ fn report(
         f(p, |x| x.p99_us),
         "us",
     ));
-    let added = |pick: fn(&Summary) -> f64| match (r, ar, p) {
+    // Per round, the command and the raw put went back to back: their difference cancels
+    // what the shared machine did to both; the robot's own processing comes on top.
+    let added = |pick: fn(&Summary) -> f64| d.zip(p).map(|(d, p)| pick(&d) + pick(&p));
+    let unpaired = |pick: fn(&Summary) -> f64| match (r, ar, p) {
         (Some(r), Some(a), Some(p)) => Some(pick(&a) - pick(&r) + pick(&p)),
         _ => None,
     };
+    s.detail(
+        "added_from_distributions_us",
+        json!({"p50": unpaired(|x| x.p50_us), "p99": unpaired(|x| x.p99_us), "pairs": paired.len()}),
+    );
     s.figure(
         Figure::new(
             "added_p50_us",
@@ -340,7 +361,7 @@ fn report(
         .at_most(0.0),
     );
     s.note(
-        "added = (put->arrival - raw put->callback) + decode/validate/mailbox time, per percentile",
+        "added = percentile of (put->arrival - raw put->callback) paired per round, + decode/validate/mailbox time",
     );
     s.note(format!(
         "put -> applying tick includes waiting for the next tick (up to one period, {:.0} us); the target is on the added part",

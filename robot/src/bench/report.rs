@@ -124,6 +124,37 @@ pub fn loadavg() -> Option<String> {
         .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
 }
 
+/// Jiffies of all CPUs from `/proc/stat`: (total, idle + iowait, steal).
+pub fn cpu_times() -> Option<(u64, u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = stat.lines().next()?.strip_prefix("cpu ")?;
+    let f: Vec<u64> = line
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    let total = f.iter().take(8).sum();
+    Some((total, f.get(3)? + f.get(4)?, *f.get(7)?))
+}
+
+/// How busy the whole machine was between two [`cpu_times`] readings, and the hypervisor's
+/// steal: notes for a section, since the machine may be shared.
+pub fn machine_during(section: &mut Section, before: Option<(u64, u64, u64)>) {
+    let (Some((t0, i0, s0)), Some((t1, i1, s1))) = (before, cpu_times()) else {
+        return;
+    };
+    let total = t1.saturating_sub(t0).max(1) as f64;
+    let busy = 100.0 * (total - i1.saturating_sub(i0) as f64) / total;
+    let steal = 100.0 * s1.saturating_sub(s0) as f64 / total;
+    section.detail(
+        "machine_during",
+        json!({"busy_pct_all_cores": busy, "steal_pct": steal, "loadavg_at_end": loadavg()}),
+    );
+    section.note(format!(
+        "machine during this benchmark: {busy:.0}% busy over all cores (this benchmark included), {steal:.1}% stolen by the hypervisor, load {}",
+        loadavg().unwrap_or_default()
+    ));
+}
+
 /// `uname -a`, the CPU model, cores, memory and the load average.
 pub fn machine() -> Value {
     json!({

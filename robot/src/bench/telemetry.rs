@@ -55,6 +55,8 @@ impl Stream {
 }
 
 type Streams = Arc<Mutex<BTreeMap<(String, &'static str), Stream>>>;
+/// The last `telemetry/loop` frame of each robot.
+type Healths = Arc<Mutex<BTreeMap<String, LoopHealth>>>;
 
 /// Decodes the tick and stamp of a telemetry sample; `None` for keys it does not count.
 fn tick_of(key: &str, encoding: &str, payload: &[u8]) -> Option<(String, &'static str, u64, u64)> {
@@ -83,7 +85,7 @@ fn subscribe(
     s: &zenoh::Session,
     key: String,
     streams: Streams,
-    drops: Arc<Mutex<BTreeMap<String, u64>>>,
+    health: Healths,
 ) -> Result<zenoh::pubsub::Subscriber<()>, String> {
     s.declare_subscriber(key.clone())
         .callback(move |sample| {
@@ -96,8 +98,8 @@ fn subscribe(
                     LoopHealth::decode(Some(&encoding), &payload),
                     key.split('/').nth(1),
                 ) {
-                    if let Ok(mut d) = drops.lock() {
-                        d.insert(robot.to_string(), h.telemetry_drops);
+                    if let Ok(mut d) = health.lock() {
+                        d.insert(robot.to_string(), h);
                     }
                 }
                 return;
@@ -189,14 +191,14 @@ fn single(o: &TelemetryOptions) -> Result<Section, String> {
     )
     .map_err(|e| robot.check_alive().err().unwrap_or(e))?;
     let streams: Streams = Arc::default();
-    let drops = Arc::default();
+    let health: Healths = Arc::default();
     let _operator = BenchOperator::start(client.clone(), vec![keys.clone()])?;
     std::thread::sleep(Duration::from_secs(2)); // stand up and start walking
     let sub = subscribe(
         &client,
         keys.telemetry_all(),
         streams.clone(),
-        Arc::clone(&drops),
+        Arc::clone(&health),
     )?;
     let pid = robot.pid().to_string();
     let (cpu0, t0) = (cpu_seconds(&pid), Instant::now());
@@ -229,16 +231,29 @@ fn single(o: &TelemetryOptions) -> Result<Section, String> {
         rss.map(|k| k as f64 / 1024.0),
         "MiB",
     ));
-    let robot_drops = drops.lock().ok().and_then(|d| d.get(id).copied());
+    let last = health.lock().ok().and_then(|d| d.get(id).copied());
+    let counter = |pick: fn(&LoopHealth) -> u64| last.as_ref().map(|h| pick(h) as f64);
     s.figure(
         Figure::new(
             "robot_ring_drops",
             "robot telemetry ring drops",
-            robot_drops.map(|d| d as f64),
+            counter(|h| h.telemetry_drops),
             "",
         )
         .at_most(0.0),
     );
+    s.figure(Figure::new(
+        "robot_missed_ticks",
+        "robot missed ticks (since start)",
+        counter(|h| h.missed_ticks),
+        "",
+    ));
+    s.figure(Figure::new(
+        "robot_overruns",
+        "robot overruns (since start)",
+        counter(|h| h.overruns),
+        "",
+    ));
     let per: serde_json::Map<String, serde_json::Value> = map
         .iter()
         .map(|((_, k), x)| {
@@ -282,11 +297,18 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
     let _operator = BenchOperator::start(client.clone(), keys.clone())?;
     std::thread::sleep(Duration::from_secs(2));
     let streams: Streams = Arc::default();
+    let health: Healths = Arc::default();
     let sub = subscribe(
         &client,
         "stoch/*/telemetry/joints".into(),
         streams.clone(),
         Arc::default(),
+    )?;
+    let health_sub = subscribe(
+        &client,
+        "stoch/*/telemetry/loop".into(),
+        Arc::default(),
+        health.clone(),
     )?;
     let pids: Vec<String> = robots.iter().map(|r| r.pid().to_string()).collect();
     let cpu0: Vec<Option<f64>> = pids.iter().map(|p| cpu_seconds(p)).collect();
@@ -311,6 +333,7 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
         .map(|(a, b)| 100.0 * (b - a) / window);
     let rss: Vec<Option<u64>> = pids.iter().map(|p| status_kib(p, "VmRSS")).collect();
     drop(sub);
+    drop(health_sub);
     robots.iter_mut().for_each(RobotProcess::terminate);
     robots.iter_mut().for_each(RobotProcess::stop);
     let _ = router.close().wait();
@@ -353,6 +376,16 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
         "resident memory per robot, mean",
         mean(&rss_mib),
         "MiB",
+    ));
+    let missed: u64 = health
+        .lock()
+        .map(|h| h.values().map(|x| x.missed_ticks).sum())
+        .unwrap_or(0);
+    s.figure(Figure::new(
+        "missed_ticks",
+        "robots' missed ticks, all robots",
+        Some(missed as f64),
+        "",
     ));
     s.figure(Figure::new(
         "router_cpu_pct",
