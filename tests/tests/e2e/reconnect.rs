@@ -8,6 +8,8 @@ use serde_json::Value;
 use stoch_tests::procs::Line;
 use stoch_tests::{unique_id, OperatorProc, Proc, RobotNet, RobotProc, RobotSpec, Router, TIMEOUT};
 
+use super::common::secs;
+
 /// One line of `watch --json`: its topic and message.
 fn parse(line: &Line) -> (String, Value) {
     let v: Value = serde_json::from_str(&line.text)
@@ -61,7 +63,11 @@ fn robot_restarted_operator_side_resumes_by_itself() {
     let gone_at = Instant::now();
     let robot = RobotProc::start(spec);
     // Anything printed from now on comes from the new process on the same port.
-    followed_after(&watch, gone_at, &operator);
+    let back = followed_after(&watch, gone_at, &operator);
+    eprintln!(
+        "robot restart: followed again {:.1} s after",
+        secs(gone_at, back.at)
+    );
     next_ticks(&watch);
     drop(robot);
 }
@@ -87,7 +93,11 @@ fn router_restarted_robot_and_operators_reconnect_by_themselves() {
     }
     router.reopen();
     let reopened_at = Instant::now();
-    followed_after(&watch, reopened_at, &operator);
+    let back = followed_after(&watch, reopened_at, &operator);
+    eprintln!(
+        "router restart: followed again {:.1} s after",
+        secs(reopened_at, back.at)
+    );
     let ticks_after = next_ticks(&watch);
     assert!(
         ticks_after > ticks_before,
