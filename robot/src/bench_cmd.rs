@@ -52,6 +52,10 @@ pub struct BenchArgs {
     /// target/venv-bench/bin/python, python3).
     #[arg(long, value_name = "PATH")]
     python: Option<PathBuf>,
+    /// A zenoh configuration (JSON5) for the robot processes of `telemetry` and `scale`,
+    /// passed as their `--zenoh-config` (e.g. to try other queue or drop settings).
+    #[arg(long, value_name = "FILE")]
+    robot_zenoh_config: Option<PathBuf>,
     /// Print one JSON report instead of the summary.
     #[arg(long)]
     json: bool,
@@ -96,6 +100,11 @@ fn run_one(which: Which, a: &BenchArgs) -> Section {
         seconds,
         rate_hz: a.rate,
         robots,
+        robot_args: a
+            .robot_zenoh_config
+            .iter()
+            .flat_map(|f| ["--zenoh-config".into(), f.display().to_string()])
+            .collect(),
     };
     match which {
         Which::Loop => loop_timing::run(&loop_timing::LoopOptions {

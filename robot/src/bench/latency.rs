@@ -210,7 +210,8 @@ fn report(
     let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) =
         (vec![], vec![], vec![], 0, 0);
     let raw_of: std::collections::BTreeMap<u64, i64> = raw.iter().copied().collect();
-    let mut paired = vec![];
+    // Differences per round, by order: [raw put first, command first].
+    let mut paired: [Vec<i64>; 2] = [vec![], vec![]];
     for a in applied {
         let Some(&put) = usize::try_from(a.seq)
             .ok()
@@ -225,7 +226,7 @@ fn report(
         }
         arrival.push(a.received_ns as i64 - put as i64);
         if let Some(r) = raw_of.get(&(a.seq - 1)) {
-            paired.push(a.received_ns as i64 - put as i64 - r);
+            paired[((a.seq - 1) % 2) as usize].push(a.received_ns as i64 - put as i64 - r);
         }
         to_tick.push(a.stamp_ns as i64 - put as i64);
         wait.push(a.stamp_ns as i64 - a.received_ns as i64);
@@ -238,7 +239,7 @@ fn report(
         .filter(|(round, _)| *round as usize >= WARM_UP_ROUNDS)
         .map(|(_, ns)| *ns)
         .collect();
-    let d = Summary::of_ns(&paired);
+    let (d_raw_first, d_cmd_first) = (Summary::of_ns(&paired[0]), Summary::of_ns(&paired[1]));
     let (r, ar, p, t, w) = (
         Summary::of_ns(&raw),
         Summary::of_ns(&arrival),
@@ -293,15 +294,26 @@ fn report(
         "us",
     ));
     // Per round, the command and the raw put went back to back: their difference cancels
-    // what the shared machine did to both; the robot's own processing comes on top.
-    let added = |pick: fn(&Summary) -> f64| d.zip(p).map(|(d, p)| pick(&d) + pick(&p));
+    // what the shared machine did to both. The second of the two waits a little behind the
+    // first, so the order alternates and the two orders are averaged (an ABBA design). The
+    // robot's own processing comes on top.
+    let added = |pick: fn(&Summary) -> f64| match (d_raw_first, d_cmd_first, p) {
+        (Some(a), Some(b), Some(p)) => Some(0.5 * (pick(&a) + pick(&b)) + pick(&p)),
+        _ => None,
+    };
+    let by_order =
+        |d: Option<Summary>| d.map(|d| json!({"p50": d.p50_us, "p99": d.p99_us, "n": d.count}));
+    s.detail(
+        "paired_difference_us",
+        json!({"raw_first": by_order(d_raw_first), "command_first": by_order(d_cmd_first)}),
+    );
     let unpaired = |pick: fn(&Summary) -> f64| match (r, ar, p) {
         (Some(r), Some(a), Some(p)) => Some(pick(&a) - pick(&r) + pick(&p)),
         _ => None,
     };
     s.detail(
         "added_from_distributions_us",
-        json!({"p50": unpaired(|x| x.p50_us), "p99": unpaired(|x| x.p99_us), "pairs": paired.len()}),
+        json!({"p50": unpaired(|x| x.p50_us), "p99": unpaired(|x| x.p99_us)}),
     );
     s.figure(
         Figure::new(
@@ -361,7 +373,7 @@ fn report(
         .at_most(0.0),
     );
     s.note(
-        "added = percentile of (put->arrival - raw put->callback) paired per round, + decode/validate/mailbox time",
+        "added = percentile of (put->arrival - raw put->callback) paired per round, mean of both orders, + decode/validate/mailbox time",
     );
     s.note(format!(
         "put -> applying tick includes waiting for the next tick (up to one period, {:.0} us); the target is on the added part",

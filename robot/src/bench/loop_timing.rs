@@ -6,7 +6,9 @@ use super::report::{Figure, Section};
 use crate::config::RobotConfig;
 use crate::core::servo::PwmTiming;
 use crate::core::Controller;
+use crate::runtime::clock::{monotonic_now_ns, Clock};
 use crate::runtime::control_loop::{channels, ControlLoop, LoopStats};
+use crate::runtime::health::Histogram;
 use crate::runtime::mailbox::DesiredState;
 use crate::runtime::realtime::{self, RealtimeReport};
 use crate::runtime::scheduler::{self, RunSummary};
@@ -30,7 +32,31 @@ pub struct LoopOptions {
     pub require_cyclictest: bool,
 }
 
+/// The real clock, also recording each wake-up's lateness from the deadline it slept to, as
+/// cyclictest does (`clock_nanosleep` to an absolute time, then `clock_gettime`). The
+/// scheduler's own statistics measure from the deadline after skipping missed ticks, so they
+/// never show more than a period; this shows the whole delay.
+#[derive(Default)]
+struct RecordingClock {
+    inner: MonotonicClock,
+    lateness: Histogram,
+}
+
+impl Clock for RecordingClock {
+    fn now_ns(&self) -> u64 {
+        self.inner.now_ns()
+    }
+
+    fn sleep_until_ns(&mut self, deadline_ns: u64) {
+        self.inner.sleep_until_ns(deadline_ns);
+        self.lateness
+            .record_ns(monotonic_now_ns().saturating_sub(deadline_ns));
+    }
+}
+
 struct LoopRun {
+    /// Lateness from the deadline slept to (like cyclictest).
+    lateness: Histogram,
     stats: LoopStats,
     summary: RunSummary,
     realtime: RealtimeReport,
@@ -96,8 +122,9 @@ fn run_loop(rate_hz: f64, ticks: u64, priority: i32) -> Result<LoopRun, String> 
         .name("stoch-control".into())
         .spawn(move || {
             let realtime = realtime::try_enable(priority);
-            let summary = scheduler::run(&mut control, &mut MonotonicClock, Some(ticks));
-            (control.stats.clone(), summary, realtime)
+            let mut clock = RecordingClock::default();
+            let summary = scheduler::run(&mut control, &mut clock, Some(ticks));
+            (control.stats.clone(), summary, realtime, clock.lateness)
         })
         .map_err(|e| format!("cannot start the control thread: {e}"))?;
     let total = Duration::from_secs_f64(ticks as f64 / rate_hz);
@@ -106,8 +133,9 @@ fn run_loop(rate_hz: f64, ticks: u64, priority: i32) -> Result<LoopRun, String> 
     done.store(true, Ordering::Relaxed);
     helper.thread().unpark();
     let _ = helper.join();
-    let (stats, summary, realtime) = joined.map_err(|_| "the control thread panicked")?;
+    let (stats, summary, realtime, lateness) = joined.map_err(|_| "the control thread panicked")?;
     Ok(LoopRun {
+        lateness,
         stats,
         summary,
         realtime,
@@ -124,7 +152,9 @@ pub fn run(options: &LoopOptions) -> Section {
         interval_us,
         loops: ticks,
         priority: options.priority,
-        histogram_max_us: interval_us.max(1000),
+        // Wide enough that whole missed periods stay in the histogram (cyclictest prints a line
+        // per µs: 200 000 lines at 50 Hz, fine).
+        histogram_max_us: (10 * interval_us).clamp(1000, 1_000_000),
     };
     let have_ct = cyclictest::available();
     let mut ct_child = None;
@@ -186,32 +216,27 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
             o.rate_hz, o.seconds
         ),
     );
-    let late = &r.stats.lateness_total;
+    let late = &r.lateness;
     let q = |p: f64| (late.count() > 0).then(|| late.quantile_us(p));
-    s.figure(Figure::new(
-        "lateness_p50_us",
-        "wake-up lateness p50",
-        q(0.5),
-        "us",
-    ));
-    s.figure(Figure::new(
-        "lateness_p99_us",
-        "wake-up lateness p99",
-        q(0.99),
-        "us",
-    ));
-    s.figure(Figure::new(
-        "lateness_p999_us",
-        "wake-up lateness p99.9",
-        q(0.999),
-        "us",
-    ));
-    s.figure(Figure::new(
-        "lateness_max_us",
-        "wake-up lateness max",
-        Some(late.max_us()),
-        "us",
-    ));
+    let lateness = [
+        ("lateness_p50_us", "wake-up lateness p50", q(0.5)),
+        ("lateness_p99_us", "wake-up lateness p99", q(0.99)),
+        ("lateness_p999_us", "wake-up lateness p99.9", q(0.999)),
+        (
+            "lateness_max_us",
+            "wake-up lateness max",
+            Some(late.max_us()),
+        ),
+    ];
+    for (key, label, value) in lateness {
+        s.figure(Figure::new(key, label, value, "us"));
+    }
+    let own = &r.stats.lateness_total;
+    s.detail(
+        "scheduler_lateness_after_skipping_us",
+        json!({"p50": own.quantile_us(0.5), "p99": own.quantile_us(0.99),
+               "p999": own.quantile_us(0.999), "max": own.max_us()}),
+    );
     let comp = &r.stats.compute_total;
     let cq = |p: f64| (comp.count() > 0).then(|| comp.quantile_us(p));
     s.figure(Figure::new(
@@ -295,6 +320,7 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
         "the robot was in walk mode (trot, 2 Hz) for {} of {} ticks (the network side is a helper thread: heartbeats, draining telemetry)",
         r.walking_ticks, r.summary.ticks
     ));
-    s.note("percentiles: upper edge of the 1 us bucket holding rank ceil(q*n), for both");
+    s.note("lateness is from the deadline each wake-up slept to, as cyclictest measures it (the loop's own telemetry measures after skipping missed deadlines)");
+    s.note("percentiles: upper edge of the bucket holding rank ceil(q*n), for both; buckets are 1 us wide (ours: 64 us above 2 ms)");
     s
 }

@@ -16,11 +16,13 @@ use std::time::{Duration, Instant};
 use stoch_protocol::{CpgFrame, ImuFrame, JointsFrame, Keys, LoopHealth, WireMessage};
 use zenoh::Wait;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct TelemetryOptions {
     pub seconds: f64,
     pub rate_hz: f64,
     pub robots: usize,
+    /// Extra flags for every robot process (e.g. `--zenoh-config FILE`).
+    pub robot_args: Vec<String>,
 }
 
 /// Tick bookkeeping of one stream.
@@ -181,7 +183,7 @@ fn single(o: &TelemetryOptions) -> Result<Section, String> {
         "listen = [\"tcp/127.0.0.1:{port}\"]\nmulticast_scouting = false\ngossip_scouting = false"),
     )?;
     let id = "bench-telemetry";
-    let mut robot = RobotProcess::spawn(&config, id, o.rate_hz, &[])?;
+    let mut robot = RobotProcess::spawn(&config, id, o.rate_hz, &o.robot_args)?;
     let client = session("peer", &[], &[format!("tcp/127.0.0.1:{port}")])?;
     let keys = Keys::new(id).map_err(|e| e.to_string())?;
     wait_for_robots(
@@ -283,7 +285,7 @@ fn scale(o: &TelemetryOptions) -> Result<Section, String> {
     let ids: Vec<String> = (0..o.robots).map(|i| format!("bench-r{i:02}")).collect();
     let mut robots = Vec::new();
     for id in &ids {
-        robots.push(RobotProcess::spawn(&config, id, o.rate_hz, &[])?);
+        robots.push(RobotProcess::spawn(&config, id, o.rate_hz, &o.robot_args)?);
     }
     let client = session("client", &[], std::slice::from_ref(&endpoint))?;
     let keys: Vec<Keys> = ids
