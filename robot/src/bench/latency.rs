@@ -103,26 +103,33 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
         Duration::from_secs(10),
     )?;
 
-    let raw = Arc::new(Mutex::new(Vec::<(u64, i64)>::new()));
-    let raw_cb = raw.clone();
+    // Raw samples: (round, slot, ns). Slot 0 pairs with the command; slots 1 and 2 are an
+    // A/A control on two scratch keys, to show what the pairing method reads for no difference.
+    let raw = Arc::new(Mutex::new(Vec::<(u64, u64, i64)>::new()));
     let scratch = format!("stoch/{}/bench/raw", keys.robot_id());
-    let _raw_sub = robot_session
-        .declare_subscriber(scratch.clone())
-        .callback(move |sample| {
-            let now = monotonic_now_ns();
-            let bytes = sample.payload().to_bytes();
-            let word = |at: usize| {
-                let b = bytes.get(at..at + 8)?;
-                Some(u64::from_le_bytes(<[u8; 8]>::try_from(b).ok()?))
-            };
-            if let (Some(put_ns), Some(round)) = (word(0), word(8)) {
-                if let Ok(mut v) = raw_cb.lock() {
-                    v.push((round, now as i64 - put_ns as i64));
+    let scratch2 = format!("stoch/{}/bench/raw2", keys.robot_id());
+    let declare_raw = |key: &str| {
+        let raw_cb = raw.clone();
+        robot_session
+            .declare_subscriber(key.to_string())
+            .callback(move |sample| {
+                let now = monotonic_now_ns();
+                let bytes = sample.payload().to_bytes();
+                let word = |at: usize| {
+                    let b = bytes.get(at..at + 8)?;
+                    Some(u64::from_le_bytes(<[u8; 8]>::try_from(b).ok()?))
+                };
+                if let (Some(put_ns), Some(round), Some(slot)) = (word(0), word(8), word(16)) {
+                    if let Ok(mut v) = raw_cb.lock() {
+                        v.push((round, slot, now as i64 - put_ns as i64));
+                    }
                 }
-            }
-        })
-        .wait()
-        .map_err(|e| format!("cannot subscribe to {scratch}: {e}"))?;
+            })
+            .wait()
+            .map_err(|e| format!("cannot subscribe to {key}: {e}"))
+    };
+    let _raw_sub = declare_raw(&scratch)?;
+    let _raw2_sub = declare_raw(&scratch2)?;
     let frames = Arc::new(Mutex::new(Frames::default()));
     let frames_cb = frames.clone();
     let _cpg_sub = client
@@ -161,22 +168,28 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
     for i in 0..rounds {
         // The raw put and the command go back to back, in alternating order, so both meet
         // the same conditions on a shared machine.
-        let raw_put = || -> Result<(), String> {
+        let raw_put = |key: &str, slot: u64| -> Result<(), String> {
             let mut payload = monotonic_now_ns().to_le_bytes().to_vec();
             payload.extend_from_slice(&(i as u64).to_le_bytes());
+            payload.extend_from_slice(&slot.to_le_bytes());
             client
-                .put(scratch.as_str(), payload)
+                .put(key, payload)
                 .wait()
                 .map_err(|e| format!("put failed: {e}"))
         };
         let command = Command::Frequency(if i % 2 == 0 { 1.0 } else { 1.1 });
         if i % 2 == 0 {
-            raw_put()?;
+            raw_put(&scratch, 0)?;
         }
         put_ns.push(monotonic_now_ns());
         send(&client, &keys, &command)?;
         if i % 2 == 1 {
-            raw_put()?;
+            raw_put(&scratch, 0)?;
+        }
+        std::thread::sleep(Duration::from_millis(3));
+        let a_a = [(&scratch, 1), (&scratch2, 2)];
+        for (key, slot) in if i % 2 == 0 { a_a } else { [a_a[1], a_a[0]] } {
+            raw_put(key, slot)?;
         }
         let jitter_ms = (i * 7 % 13) as f64;
         std::thread::sleep(Duration::from_secs_f64((spacing_ms + jitter_ms) / 1000.0));
@@ -191,6 +204,7 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
     std::thread::sleep(Duration::from_secs_f64(3.0 * period_ms / 1000.0 + 0.1));
     drop(_cpg_sub);
     drop(_raw_sub);
+    drop(_raw2_sub);
     let _ = client.close().wait();
     let _ = robot.stop();
 
@@ -203,13 +217,25 @@ fn measure(o: &LatencyOptions) -> Result<Section, String> {
 fn report(
     o: &LatencyOptions,
     put_ns: &[u64],
-    raw: &[(u64, i64)],
+    raw: &[(u64, u64, i64)],
     applied: &[Applied],
     processing: &[i64],
 ) -> Section {
     let (mut arrival, mut to_tick, mut wait, mut missed, mut unmatched) =
         (vec![], vec![], vec![], 0, 0);
-    let raw_of: std::collections::BTreeMap<u64, i64> = raw.iter().copied().collect();
+    let of_slot = |want: u64| -> std::collections::BTreeMap<u64, i64> {
+        raw.iter()
+            .filter(|(_, slot, _)| *slot == want)
+            .map(|(round, _, ns)| (*round, *ns))
+            .collect()
+    };
+    let (raw_of, first_key, second_key) = (of_slot(0), of_slot(1), of_slot(2));
+    let mut control: [Vec<i64>; 2] = [vec![], vec![]];
+    for (round, a) in first_key.range(WARM_UP_ROUNDS as u64..) {
+        if let Some(b) = second_key.get(round) {
+            control[(round % 2) as usize].push(b - a);
+        }
+    }
     // Differences per round, by order: [raw put first, command first].
     let mut paired: [Vec<i64>; 2] = [vec![], vec![]];
     for a in applied {
@@ -234,9 +260,8 @@ fn report(
             missed += 1;
         }
     }
-    let raw: Vec<i64> = raw
-        .iter()
-        .filter(|(round, _)| *round as usize >= WARM_UP_ROUNDS)
+    let raw: Vec<i64> = raw_of
+        .range(WARM_UP_ROUNDS as u64..)
         .map(|(_, ns)| *ns)
         .collect();
     let (d_raw_first, d_cmd_first) = (Summary::of_ns(&paired[0]), Summary::of_ns(&paired[1]));
@@ -301,11 +326,14 @@ fn report(
         (Some(a), Some(b), Some(p)) => Some(0.5 * (pick(&a) + pick(&b)) + pick(&p)),
         _ => None,
     };
+    let (c0, c1) = (Summary::of_ns(&control[0]), Summary::of_ns(&control[1]));
+    let floor = |pick: fn(&Summary) -> f64| c0.zip(c1).map(|(a, b)| 0.5 * (pick(&a) + pick(&b)));
     let by_order =
         |d: Option<Summary>| d.map(|d| json!({"p50": d.p50_us, "p99": d.p99_us, "n": d.count}));
     s.detail(
         "paired_difference_us",
-        json!({"raw_first": by_order(d_raw_first), "command_first": by_order(d_cmd_first)}),
+        json!({"raw_first": by_order(d_raw_first), "command_first": by_order(d_cmd_first),
+               "control_first_key_first": by_order(c0), "control_second_key_first": by_order(c1)}),
     );
     let unpaired = |pick: fn(&Summary) -> f64| match (r, ar, p) {
         (Some(r), Some(a), Some(p)) => Some(pick(&a) - pick(&r) + pick(&p)),
@@ -333,6 +361,19 @@ fn report(
         )
         .at_most(50.0),
     );
+    let label = "A/A control: raw vs raw, same pairing";
+    s.figure(Figure::new(
+        "control_p50_us",
+        &format!("{label} p50"),
+        floor(|x| x.p50_us),
+        "us",
+    ));
+    s.figure(Figure::new(
+        "control_p99_us",
+        &format!("{label} p99"),
+        floor(|x| x.p99_us),
+        "us",
+    ));
     s.figure(Figure::new(
         "to_tick_p50_us",
         "put -> applying tick p50",
