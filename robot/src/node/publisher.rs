@@ -81,13 +81,17 @@ impl Publishers {
         keys: &Keys,
         mirror: bool,
     ) -> zenoh::Result<Publishers> {
+        // Telemetry blocks rather than drops when zenoh's queue is full: dropping after zenoh's
+        // 1 ms wait lost frames on a loaded machine, and the target is zero loss. Only this
+        // thread waits; the control loop's ring absorbs 10 s at 50 Hz (and counts any overflow),
+        // and zenoh closes a link that stays blocked.
         let telemetry = |kind| {
             Pair::declare(
                 session,
                 keys,
                 Schema::Telemetry(kind),
                 mirror,
-                CongestionControl::Drop,
+                CongestionControl::Block,
             )
         };
         Ok(Publishers {
