@@ -45,7 +45,9 @@ pub fn decode_sample(sample: &Sample) -> Result<Incoming, DecodeError> {
     })
 }
 
-/// Publishes one command in postcard, with its encoding string.
+/// Publishes one command in postcard, with its encoding string. Commands block rather than
+/// drop when zenoh's queue is full (zenoh's default for a put drops after 1 ms, which lost
+/// commands on a loaded machine), and go out at once rather than batched.
 pub async fn publish(session: &Session, keys: &Keys, command: &Command) -> Result<()> {
     let bytes = command
         .encode(Format::Postcard)
@@ -54,6 +56,8 @@ pub async fn publish(session: &Session, keys: &Keys, command: &Command) -> Resul
     session
         .put(&key, bytes)
         .encoding(command.encoding(Format::Postcard))
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .express(true)
         .await
         .map_err(|e| zerr(&format!("could not publish on {key}"), e))
 }

@@ -140,7 +140,10 @@ pub fn send(session: &Session, keys: &Keys, command: &Command) {
 
 /// Publishes raw bytes on `key`, with an encoding string or none.
 pub fn put(session: &Session, key: &str, encoding: Option<&str>, bytes: Vec<u8>) {
-    let put = session.put(key, bytes);
+    // Block, not zenoh's default drop-after-1-ms: a test's one put must not vanish under load.
+    let put = session
+        .put(key, bytes)
+        .congestion_control(zenoh::qos::CongestionControl::Block);
     match encoding {
         Some(e) => put.encoding(e).wait(),
         None => put.wait(),

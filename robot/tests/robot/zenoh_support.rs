@@ -94,13 +94,17 @@ pub fn send(session: &zenoh::Session, keys: &Keys, command: &Command) {
     session
         .put(keys.cmd(command.kind()), bytes)
         .encoding(command.encoding(Format::Postcard))
+        .congestion_control(zenoh::qos::CongestionControl::Block)
         .wait()
         .expect("put");
 }
 
 /// Publishes raw bytes with an encoding string to a key.
 pub fn send_raw(session: &zenoh::Session, key: &str, encoding: Option<&str>, bytes: Vec<u8>) {
-    let put = session.put(key, bytes);
+    // Block, not zenoh's default drop-after-1-ms: a test's one put must not vanish under load.
+    let put = session
+        .put(key, bytes)
+        .congestion_control(zenoh::qos::CongestionControl::Block);
     match encoding {
         Some(e) => put.encoding(e).wait(),
         None => put.wait(),

@@ -35,17 +35,16 @@ pub async fn assert_operator_commands(options: &SessionOptions, keys: &Keys, fre
         .declare_token(keys.operator(&id).expect("operator key"))
         .await
         .expect("operator token");
-    put(
-        &session,
-        keys,
-        &Command::Heartbeat(Heartbeat {
-            operator: id.clone(),
-            seq: 1,
-        }),
-    )
-    .await;
+    // Heartbeats keep coming, as from a real operator: one put may be lost on a loaded machine.
     let deadline = Instant::now() + TIMEOUT;
+    let mut seq = 0;
     let shown = loop {
+        seq += 1;
+        let heartbeat = Heartbeat {
+            operator: id.clone(),
+            seq,
+        };
+        put(&session, keys, &Command::Heartbeat(heartbeat)).await;
         let s = status(&session, keys).await;
         if s.active_operator.as_deref() == Some(id.as_str()) || Instant::now() > deadline {
             break s;
@@ -69,6 +68,7 @@ async fn put(session: &zenoh::Session, keys: &Keys, command: &Command) {
             command.encode(Format::Postcard).expect("encodes"),
         )
         .encoding(command.encoding(Format::Postcard))
+        .congestion_control(zenoh::qos::CongestionControl::Block)
         .await
         .expect("put");
 }
