@@ -14,8 +14,8 @@ use tokio::sync::{mpsc, watch};
 use tokio::time::Instant;
 use zenoh::Session;
 
-use crate::link::{find_robot, publish, subscribe_keys};
-use crate::session::{zerr, SessionOptions};
+use crate::link::{declare_operator_token, find_robot, publish, subscribe_keys};
+use crate::session::SessionOptions;
 use crate::tui::shell::heartbeat_loop;
 use crate::tui::HEARTBEAT_HZ;
 
@@ -92,17 +92,7 @@ async fn hold_on(
         |e| tracing::warn!("undecodable sample: {e}"),
     )
     .await?;
-    let token_key = keys.operator(&options.operator)?;
-    let _token = session
-        .liveliness()
-        .declare_token(&token_key)
-        .await
-        .map_err(|e| {
-            zerr(
-                &format!("could not declare the operator token {token_key}"),
-                e,
-            )
-        })?;
+    let _token = declare_operator_token(session, &keys, &options.operator).await?;
     let (_robot_tx, robot_rx) = watch::channel(Some(robot.clone()));
     let _heartbeat = AbortOnDrop(tokio::spawn(heartbeat_loop(
         session.clone(),

@@ -45,6 +45,26 @@ pub fn decode_sample(sample: &Sample) -> Result<Incoming, DecodeError> {
     })
 }
 
+/// Declares the operator's presence token `stoch/<id>/operators/<op-id>`: the robot's watchdog
+/// stops it stepping at once when this token disappears.
+pub async fn declare_operator_token(
+    session: &Session,
+    keys: &Keys,
+    operator: &str,
+) -> Result<zenoh::liveliness::LivelinessToken> {
+    let token_key = keys.operator(operator)?;
+    session
+        .liveliness()
+        .declare_token(&token_key)
+        .await
+        .map_err(|e| {
+            zerr(
+                &format!("could not declare the operator token {token_key}"),
+                e,
+            )
+        })
+}
+
 /// Publishes one command in postcard, with its encoding string. Commands block rather than
 /// drop when zenoh's queue is full (zenoh's default for a put drops after 1 ms, which lost
 /// commands on a loaded machine), and go out at once rather than batched.

@@ -23,8 +23,9 @@ use zenoh::Session;
 use super::app::{App, AppEvent, Effect};
 use super::render::render;
 use super::DashboardOptions;
-use crate::link::{publish, subscribe_robot, Discovery, RobotSubscriptions};
-use crate::session::zerr;
+use crate::link::{
+    declare_operator_token, publish, subscribe_robot, Discovery, RobotSubscriptions,
+};
 
 const FRAME: Duration = Duration::from_millis(40);
 const RTT_EVERY: Duration = Duration::from_secs(1);
@@ -227,17 +228,7 @@ async fn drive(session: &Session, robot: &str, operator: &str, feed: &Feed) -> R
         move |e| on_error.notice(format!("undecodable sample: {e}")),
     )
     .await?;
-    let token_key = keys.operator(operator)?;
-    let token = session
-        .liveliness()
-        .declare_token(&token_key)
-        .await
-        .map_err(|e| {
-            zerr(
-                &format!("could not declare the operator token {token_key}"),
-                e,
-            )
-        })?;
+    let token = declare_operator_token(session, &keys, operator).await?;
     Ok(Driving {
         keys,
         _subscriptions: subscriptions,
