@@ -306,25 +306,34 @@ fn a_flood_of_bad_commands_is_summarised_not_echoed() {
     }
     std::thread::sleep(Duration::from_millis(1100));
     send_raw(&f.session, &key, Some("application/json"), b"8".to_vec());
-    let mut rejected = 0;
-    let mut summary = None;
+    // Each rejection has its own event or is counted in a summary; on a slow machine the
+    // flood may span more than one one-second window, so only the totals are exact.
+    let (mut individual, mut summarised, mut summaries) = (0u64, 0u64, 0);
     while let Ok(Some(sample)) = events.recv_timeout(Duration::from_millis(500)) {
         let event = Event::decode(
             Some(&sample.encoding().to_string()),
             &sample.payload().to_bytes(),
         )
         .expect("event");
-        if event.kind == EventKind::Rejected {
-            rejected += 1;
-            if event.message.contains("more commands were rejected") {
-                summary = Some(event.message);
+        if event.kind != EventKind::Rejected {
+            continue;
+        }
+        match event.message.split_once(" more commands were rejected") {
+            Some((count, _)) => {
+                summarised += count.parse::<u64>().expect("a count");
+                summaries += 1;
             }
+            None => individual += 1,
         }
     }
-    assert!(
-        rejected <= 25,
-        "{rejected} rejection events for 301 bad commands"
+    assert!(summaries >= 1, "a summary of the suppressed rejections");
+    assert_eq!(
+        individual + summarised,
+        301,
+        "every rejection accounted for"
     );
-    let summary = summary.expect("a summary of the suppressed rejections");
-    assert!(summary.starts_with("280 more"), "{summary}");
+    assert!(
+        individual <= 100,
+        "{individual} rejection events for 301 bad commands"
+    );
 }
