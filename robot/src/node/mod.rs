@@ -53,7 +53,6 @@ impl RobotNode {
             records,
             events,
             shutdown: _,
-            telemetry_drops,
         } = ends;
         let shared = Arc::new(NodeShared::new(mailbox));
         let publishers = publisher::Publishers::declare(&session, &keys, json_mirror)?;
@@ -62,16 +61,7 @@ impl RobotNode {
         let thread_shared = shared.clone();
         let publisher = std::thread::Builder::new()
             .name("stoch-telemetry".into())
-            .spawn(move || {
-                publisher::run(
-                    publishers,
-                    records,
-                    events,
-                    thread_shared,
-                    telemetry_drops,
-                    thread_stop,
-                )
-            })
+            .spawn(move || publisher::run(publishers, records, events, thread_shared, thread_stop))
             .map_err(|e| zenoh::Error::from(format!("cannot start the telemetry thread: {e}")))?;
         let wake = publisher.thread().clone();
         shared.set_wake(wake.clone());

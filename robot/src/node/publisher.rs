@@ -7,7 +7,7 @@ use super::events::{fault_of, to_event};
 use crate::runtime::clock::monotonic_now_ns;
 use crate::runtime::control_loop::StampedEvent;
 use crate::runtime::record::{LoopStatus, TickRecord};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use stoch_protocol::status::{Event, Status};
@@ -212,7 +212,6 @@ pub fn run(
     mut records: rtrb::Consumer<TickRecord>,
     mut loop_events: rtrb::Consumer<StampedEvent>,
     shared: Arc<NodeShared>,
-    _drops: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
 ) {
     let mut pump = Pump {

@@ -11,7 +11,7 @@ use crate::safety::ramp::Pose;
 use crate::safety::{
     Actuation, FaultMonitor, LoopEvent, ModeMachine, OperatorWatchdog, SafetyConfig,
 };
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
 use stoch_protocol::telemetry::{JointSample, LoopHealth};
@@ -31,7 +31,8 @@ pub struct LoopChannels {
     pub records: rtrb::Producer<TickRecord>,
     pub events: rtrb::Producer<StampedEvent>,
     pub shutdown: Arc<AtomicBool>,
-    pub telemetry_drops: Arc<AtomicU64>,
+    /// Telemetry records and events dropped because a ring was full.
+    pub telemetry_drops: u64,
     /// The network thread to wake after pushing (unpark is a futex wake, no lock).
     pub wake: Option<std::thread::Thread>,
 }
@@ -42,7 +43,6 @@ pub struct LoopEnds {
     pub records: rtrb::Consumer<TickRecord>,
     pub events: rtrb::Consumer<StampedEvent>,
     pub shutdown: Arc<AtomicBool>,
-    pub telemetry_drops: Arc<AtomicU64>,
 }
 
 /// Telemetry ring length: 5 s at 50 Hz, half a second at 1 kHz.
@@ -55,13 +55,12 @@ pub fn channels(initial: DesiredState) -> (LoopChannels, LoopEnds) {
     let (record_tx, record_rx) = rtrb::RingBuffer::new(RECORD_RING);
     let (event_tx, event_rx) = rtrb::RingBuffer::new(EVENT_RING);
     let shutdown = Arc::new(AtomicBool::new(false));
-    let drops = Arc::new(AtomicU64::new(0));
     let loop_side = LoopChannels {
         mailbox: mailbox_reader,
         records: record_tx,
         events: event_tx,
         shutdown: shutdown.clone(),
-        telemetry_drops: drops.clone(),
+        telemetry_drops: 0,
         wake: None,
     };
     let net_side = LoopEnds {
@@ -69,7 +68,6 @@ pub fn channels(initial: DesiredState) -> (LoopChannels, LoopEnds) {
         records: record_rx,
         events: event_rx,
         shutdown,
-        telemetry_drops: drops,
     };
     (loop_side, net_side)
 }
@@ -314,10 +312,7 @@ impl ControlLoop {
 
     fn counts_for(&self, pose: &Pose) -> [u16; JOINT_COUNT] {
         let p = self.controller.params();
-        std::array::from_fn(|j| {
-            p.pwm
-                .counts(p.servos[j].pulse_us(pose[j / 2].as_array()[j % 2]))
-        })
+        std::array::from_fn(|j| p.servo_counts(j, pose[j / 2].as_array()[j % 2]))
     }
 
     fn push_record(
@@ -343,9 +338,7 @@ impl ControlLoop {
             record.health = Some(self.health(stamp_ns));
         }
         if self.channels.records.push(record).is_err() {
-            self.channels
-                .telemetry_drops
-                .fetch_add(1, Ordering::Relaxed);
+            self.channels.telemetry_drops += 1;
         }
     }
 
@@ -454,7 +447,7 @@ impl ControlLoop {
             missed_ticks: s.missed_ticks,
             i2c_errors: self.faults.i2c_errors,
             spi_errors: self.faults.spi_errors,
-            telemetry_drops: self.channels.telemetry_drops.load(Ordering::Relaxed),
+            telemetry_drops: self.channels.telemetry_drops,
         };
         s.lateness.clear();
         s.compute.clear();
@@ -469,9 +462,7 @@ impl ControlLoop {
                 event: *event,
             };
             if self.channels.events.push(stamped).is_err() {
-                self.channels
-                    .telemetry_drops
-                    .fetch_add(1, Ordering::Relaxed);
+                self.channels.telemetry_drops += 1;
             }
         }
     }
