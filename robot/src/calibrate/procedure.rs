@@ -1,9 +1,9 @@
 //! The homing procedure, generic over the hardware and the clock.
 
 use super::settings::CalibrationSettings;
+use crate::core::geometry::wrap_to_pi;
 use crate::core::params::ControlParams;
 use crate::runtime::clock::Clock;
-use std::f64::consts::{PI, TAU};
 use stoch_hardware::drivers::encoders::counts_to_rad;
 use stoch_hardware::{HwError, RobotHardware, SensorReadings, JOINT_COUNT, JOINT_NAMES};
 
@@ -35,15 +35,6 @@ pub enum CalibrationError {
     Hardware(#[from] HwError),
 }
 
-fn wrap_pi(angle: f64) -> f64 {
-    let wrapped = angle.rem_euclid(TAU);
-    if wrapped > PI {
-        wrapped - TAU
-    } else {
-        wrapped
-    }
-}
-
 struct Session<'a> {
     hw: &'a mut dyn RobotHardware,
     clock: &'a mut dyn Clock,
@@ -65,7 +56,7 @@ impl Session<'_> {
         self.deadline_ns += self.period_ns;
         let p = self.params;
         let counts: [u16; JOINT_COUNT] =
-            std::array::from_fn(|j| p.pwm.counts(p.servos[j].pulse_us(self.commanded[j])));
+            std::array::from_fn(|j| p.servo_counts(j, self.commanded[j]));
         self.hw.write_servo_counts(&counts)?;
         self.hw.advance_simulation(self.dt_s());
         self.hw.read_sensors(self.dt_s(), &mut self.readings);
@@ -206,7 +197,7 @@ pub fn calibrate(
             return Err(CalibrationError::EncoderInvalid { joint });
         }
         let raw = counts_to_rad(reading.raw_counts);
-        let offset_rad = wrap_pi(raw - f64::from(directions[joint]) * switch_rad);
+        let offset_rad = wrap_to_pi(raw - f64::from(directions[joint]) * switch_rad);
         result.switch_raw_rad[joint] = raw;
         result.offset_rad[joint] = offset_rad;
         progress(Progress::Found { joint, offset_rad });

@@ -83,6 +83,14 @@ impl ControlParams {
     }
 }
 
+impl ControlParams {
+    /// The PCA9685 OFF count that puts servo `channel` (0 FL hip … 7 HR knee) at `joint_rad`:
+    /// the servo's pulse map, then the calibrated PWM timing.
+    pub fn servo_counts(&self, channel: usize, joint_rad: f64) -> u16 {
+        self.pwm.counts(self.servos[channel].pulse_us(joint_rad))
+    }
+}
+
 fn gait_params(gc: &GaitConfig) -> GaitParams {
     let shared = PathWeights {
         x: gc.weights_x,
