@@ -98,15 +98,14 @@ impl Controller {
             self.params.inner_side_backward,
         ));
         let (paths, limit) = self.leg_paths();
-        let phases = self.cpg.phases_rad();
-        for leg in 0..LEG_COUNT {
-            let foot = paths[leg].position(phases[leg]);
-            self.feet[leg] = FootFilter::new(foot);
-            let ik = self.params.kinematics.inverse(foot).joints;
+        let desired = positions_at(&paths, self.cpg.phases_rad());
+        for (leg, foot) in desired.iter().enumerate() {
+            self.feet[leg] = FootFilter::new(*foot);
+            let ik = self.params.kinematics.inverse(*foot).joints;
             self.commanded[leg] = self.params.limits.clamp_to_box(ik).0;
         }
         self.restart_output();
-        self.finish_legs(&paths, limit, 0.0);
+        self.finish_legs(&desired, limit, 0.0);
         &self.out
     }
 
@@ -130,7 +129,7 @@ impl Controller {
             .map(|joints| FootFilter::new(self.params.kinematics.forward(joints)));
         let (paths, limit) = self.leg_paths();
         self.restart_output();
-        self.finish_legs(&paths, limit, 0.0);
+        self.finish_legs(&positions_at(&paths, self.cpg.phases_rad()), limit, 0.0);
         &self.out
     }
 
@@ -176,15 +175,21 @@ impl Controller {
             self.decays.turn,
         );
         let (paths, limit) = self.leg_paths();
+        let desired = positions_at(&paths, self.cpg.phases_rad());
         for leg in 0..LEG_COUNT {
             let old = paths[leg].position(phases_old[leg]);
-            let new = paths[leg].position(self.cpg.phases_rad()[leg]);
             let gain = self.params.foot_filter_gain_per_s;
-            self.feet[leg].update(old, new, self.decays.foot, gain, self.feedback[leg]);
+            self.feet[leg].update(
+                old,
+                desired[leg],
+                self.decays.foot,
+                gain,
+                self.feedback[leg],
+            );
         }
         self.out.tick += 1;
         self.out.time_s += dt_s;
-        self.finish_legs(&paths, limit, dt_s);
+        self.finish_legs(&desired, limit, dt_s);
         &self.out
     }
 
@@ -214,8 +219,9 @@ impl Controller {
         self.out.time_s = 0.0;
     }
 
-    /// IK, limits, FK and servo mapping of the filtered feet; fills the output.
-    fn finish_legs(&mut self, paths: &[LegPath; LEG_COUNT], limit: StrideLimit, dt_s: f64) {
+    /// IK, limits, FK and servo mapping of the filtered feet; fills the output. `desired` is
+    /// this tick's path evaluated at the current phases.
+    fn finish_legs(&mut self, desired: &[FootPosition; LEG_COUNT], limit: StrideLimit, dt_s: f64) {
         let p = &self.params;
         let phases = self.cpg.phases_rad();
         let offsets = self.cpg.offsets_rad();
@@ -231,7 +237,7 @@ impl Controller {
                 phase_rad: phases[leg],
                 offset_rad: offsets[leg],
                 turn_alpha: alpha[leg],
-                desired_foot: paths[leg].position(phases[leg]),
+                desired_foot: desired[leg],
                 filtered_foot: filtered,
                 commanded_foot: p.kinematics.forward(limited.joints),
                 target: ik.joints,
@@ -252,6 +258,14 @@ impl Controller {
         self.out.stride_factor = limit.factor;
         self.out.max_frequency_hz = limit.max_frequency_hz;
     }
+}
+
+/// Each leg's path evaluated at its phase.
+fn positions_at(
+    paths: &[LegPath; LEG_COUNT],
+    phases_rad: [f64; LEG_COUNT],
+) -> [FootPosition; LEG_COUNT] {
+    std::array::from_fn(|leg| paths[leg].position(phases_rad[leg]))
 }
 
 /// Keeps `current` for non-finite fields and clamps finite ones into the protocol ranges.
