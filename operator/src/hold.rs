@@ -14,7 +14,7 @@ use tokio::sync::{mpsc, watch};
 use tokio::time::Instant;
 use zenoh::Session;
 
-use crate::link::{declare_operator_token, find_robot, publish, subscribe_keys};
+use crate::link::{declare_operator_token, find_robot, publish, subscribe_status_and_events};
 use crate::session::SessionOptions;
 use crate::tui::shell::heartbeat_loop;
 use crate::tui::HEARTBEAT_HZ;
@@ -82,16 +82,7 @@ async fn hold_on(
     let settle = Duration::from_millis(300);
     let robot = find_robot(session, options.robot.as_deref(), options.timeout, settle).await?;
     let keys = Keys::new(&robot)?;
-    let (tx, mut messages) = mpsc::unbounded_channel();
-    let subscriptions = subscribe_keys(
-        session,
-        vec![keys.status(), keys.events()],
-        move |m| {
-            let _ = tx.send(m.message);
-        },
-        |e| tracing::warn!("undecodable sample: {e}"),
-    )
-    .await?;
+    let (subscriptions, mut messages) = subscribe_status_and_events(session, &keys).await?;
     let _token = declare_operator_token(session, &keys, &options.operator).await?;
     let (_robot_tx, robot_rx) = watch::channel(Some(robot.clone()));
     let _heartbeat = AbortOnDrop(tokio::spawn(heartbeat_loop(

@@ -104,6 +104,24 @@ where
     subscribe_keys(session, all, on_message, on_error).await
 }
 
+/// One robot's `status` and `events`, decoded, as a channel (what `send` and `hold` wait on).
+pub async fn subscribe_status_and_events(
+    session: &Session,
+    keys: &Keys,
+) -> Result<(RobotSubscriptions, mpsc::UnboundedReceiver<Message>)> {
+    let (tx, rx) = mpsc::unbounded_channel();
+    let subscriptions = subscribe_keys(
+        session,
+        vec![keys.status(), keys.events()],
+        move |m| {
+            let _ = tx.send(m.message);
+        },
+        |e| tracing::warn!("undecodable sample: {e}"),
+    )
+    .await?;
+    Ok((subscriptions, rx))
+}
+
 /// [`subscribe_robot`] for a chosen list of key expressions.
 pub async fn subscribe_keys<F, E>(
     session: &Session,

@@ -6,10 +6,9 @@ use std::time::Duration;
 use stoch_protocol::{
     Command, CommandKind, EventKind, Gait, Keys, Message, Mode, RobotMode, Status,
 };
-use tokio::sync::mpsc;
 use tokio::time::Instant;
 
-use crate::link::{find_robot, publish, subscribe_keys, FindError};
+use crate::link::{find_robot, publish, subscribe_status_and_events, FindError};
 use crate::session::{zerr, SessionOptions};
 
 /// The setting `send` changes: one command key.
@@ -190,16 +189,7 @@ async fn send_on(
     let settle = Duration::from_millis(300);
     let robot = find_robot(session, options.robot.as_deref(), options.timeout, settle).await?;
     let keys = Keys::new(&robot).map_err(anyhow::Error::from)?;
-    let (tx, mut rx) = mpsc::unbounded_channel();
-    let _subs = subscribe_keys(
-        session,
-        vec![keys.status(), keys.events()],
-        move |m| {
-            let _ = tx.send(m.message);
-        },
-        |e| tracing::warn!("undecodable sample: {e}"),
-    )
-    .await?;
+    let (_subs, mut rx) = subscribe_status_and_events(session, &keys).await?;
     let kind = request.kind();
     match request {
         Request::Command(c) => publish(session, &keys, c).await?,
