@@ -25,12 +25,7 @@ use stoch_protocol::{EventKind, Watchdog};
 
 /// The wire name of a watchdog state, e.g. `operator-lost-stand`.
 pub fn watchdog_name(w: Watchdog) -> &'static str {
-    match w {
-        Watchdog::Ok => "ok",
-        Watchdog::NoOperator => "no-operator",
-        Watchdog::OperatorLostStand => "operator-lost-stand",
-        Watchdog::OperatorLostSit => "operator-lost-sit",
-    }
+    w.name()
 }
 
 /// The wire name of an event kind, e.g. `fault-cleared`.

@@ -83,6 +83,19 @@ pub enum Watchdog {
     OperatorLostSit,
 }
 
+impl Watchdog {
+    /// The wire name, as serde writes it: `ok`, `no-operator`, `operator-lost-stand`,
+    /// `operator-lost-sit`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Watchdog::Ok => "ok",
+            Watchdog::NoOperator => "no-operator",
+            Watchdog::OperatorLostStand => "operator-lost-stand",
+            Watchdog::OperatorLostSit => "operator-lost-sit",
+        }
+    }
+}
+
 /// A fault. On the wire it is a string such as `"servo-board"` or `"stuck-joint:fl-knee"`;
 /// strings this build does not know decode as [`Fault::Other`], so new faults never break old
 /// clients.

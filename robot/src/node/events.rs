@@ -103,16 +103,7 @@ pub fn to_event(stamped: &StampedEvent) -> Event {
             tick,
             stamp,
             EventKind::Watchdog,
-            format!("watchdog {}: {}", serde_name(to), watchdog_text(to)),
+            format!("watchdog {}: {}", to.name(), watchdog_text(to)),
         ),
-    }
-}
-
-fn serde_name(state: Watchdog) -> &'static str {
-    match state {
-        Watchdog::Ok => "ok",
-        Watchdog::NoOperator => "no-operator",
-        Watchdog::OperatorLostStand => "operator-lost-stand",
-        Watchdog::OperatorLostSit => "operator-lost-sit",
     }
 }
