@@ -14,7 +14,7 @@ use crate::error::{DecodeError, EncodeError, PayloadError};
 use crate::keys::{parse_key, TelemetryKind};
 use crate::schema::{parse_encoding, Format, Schema};
 use crate::status::{Event, Info, Status};
-use crate::telemetry::{CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth};
+use crate::telemetry::{BodyFrame, CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth};
 use crate::MAX_PAYLOAD_BYTES;
 
 /// A payload type with one fixed schema: every telemetry frame, status, events and info.
@@ -76,6 +76,7 @@ wire_message! {
     ImuFrame => Schema::Telemetry(TelemetryKind::Imu),
     LimitsFrame => Schema::Telemetry(TelemetryKind::Limits),
     LoopHealth => Schema::Telemetry(TelemetryKind::Loop),
+    BodyFrame => Schema::Telemetry(TelemetryKind::Body),
     Status => Schema::Status,
     Event => Schema::Events,
     Info => Schema::Info,
@@ -111,12 +112,28 @@ pub enum Message {
     Imu(ImuFrame),
     Limits(LimitsFrame),
     Loop(LoopHealth),
+    Body(BodyFrame),
     Status(Status),
     Event(Event),
     Info(Info),
 }
 
 impl Message {
+    /// The robot-clock stamp it carries (ns), if it has one: commands and `info` do not.
+    pub fn stamp_ns(&self) -> Option<u64> {
+        Some(match self {
+            Message::Joints(m) => m.stamp_ns,
+            Message::Cpg(m) => m.stamp_ns,
+            Message::Imu(m) => m.stamp_ns,
+            Message::Limits(m) => m.stamp_ns,
+            Message::Loop(m) => m.stamp_ns,
+            Message::Body(m) => m.stamp_ns,
+            Message::Status(m) => m.stamp_ns,
+            Message::Event(m) => m.stamp_ns,
+            Message::Command(_) | Message::Info(_) => return None,
+        })
+    }
+
     pub fn schema(&self) -> Schema {
         match self {
             Message::Command(c) => c.schema(),
@@ -125,6 +142,7 @@ impl Message {
             Message::Imu(_) => ImuFrame::SCHEMA,
             Message::Limits(_) => LimitsFrame::SCHEMA,
             Message::Loop(_) => LoopHealth::SCHEMA,
+            Message::Body(_) => BodyFrame::SCHEMA,
             Message::Status(_) => Status::SCHEMA,
             Message::Event(_) => Event::SCHEMA,
             Message::Info(_) => Info::SCHEMA,
@@ -139,6 +157,7 @@ impl Message {
             Message::Imu(m) => m.encode(format),
             Message::Limits(m) => m.encode(format),
             Message::Loop(m) => m.encode(format),
+            Message::Body(m) => m.encode(format),
             Message::Status(m) => m.encode(format),
             Message::Event(m) => m.encode(format),
             Message::Info(m) => m.encode(format),
@@ -167,6 +186,7 @@ pub fn decode_schema(
         Schema::Telemetry(TelemetryKind::Imu) => d(e, p, Message::Imu),
         Schema::Telemetry(TelemetryKind::Limits) => d(e, p, Message::Limits),
         Schema::Telemetry(TelemetryKind::Loop) => d(e, p, Message::Loop),
+        Schema::Telemetry(TelemetryKind::Body) => d(e, p, Message::Body),
         Schema::Status => d(e, p, Message::Status),
         Schema::Events => d(e, p, Message::Event),
         Schema::Info => d(e, p, Message::Info),

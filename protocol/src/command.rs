@@ -1,9 +1,14 @@
 //! Commands (operator → robot): types, validation, decoding and encoding.
 //!
 //! On the wire each command key carries one bare value. JSON: `"trot"`, `2.0` (or `2`), `0.8`,
-//! `-0.5`, `0.2`, `"walk"`, `{"operator": "laptop", "seq": 17}`. Postcard: the same value
-//! serialized alone (a gait or mode is its varint index, a number is an 8-byte little-endian
-//! `f64`, a heartbeat is the string then the varint `seq`).
+//! `-0.5`, `0.2`, `"walk"`, `{"operator": "laptop", "seq": 17}`, `"laptop"` (take-control).
+//! Postcard: the same value serialized alone (a gait or mode is its varint index, a number is an
+//! 8-byte little-endian `f64`, a heartbeat is the string then the varint `seq`, take-control the
+//! string).
+//!
+//! Who sent a command is not in its value: the sender puts its operator id in the sample's
+//! attachment ([`decode_sender`]), so the robot can tell the operator in control from the others
+//! while the zenoh tools can still send bare values.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -38,6 +43,8 @@ pub enum Command {
     Height(f64),
     Mode(Mode),
     Heartbeat(Heartbeat),
+    /// `cmd/take-control`: this operator takes control authority (same id rule as heartbeats).
+    TakeControl(String),
 }
 
 /// A command that was not accepted. Prints as a sentence naming the key, the value and what is
@@ -65,8 +72,12 @@ pub enum CommandError {
         kind: CommandKind,
         error: UnknownName,
     },
-    /// A heartbeat whose operator id is invalid.
-    BadOperator(IdError),
+    /// A heartbeat or take-control whose operator id is invalid.
+    BadOperator { kind: CommandKind, error: IdError },
+    /// The sample's attachment, which names the sender, is not a valid operator id.
+    BadSender { kind: CommandKind, error: IdError },
+    /// The attachment is not UTF-8 text, or too long to be an operator id.
+    UnreadableSender { kind: CommandKind, len: usize },
 }
 
 impl CommandError {
@@ -77,8 +88,10 @@ impl CommandError {
             CommandError::Payload { kind, .. }
             | CommandError::OutOfRange { kind, .. }
             | CommandError::NotFinite { kind, .. }
-            | CommandError::UnknownName { kind, .. } => kind.suffix(),
-            CommandError::BadOperator(_) => CommandKind::Heartbeat.suffix(),
+            | CommandError::UnknownName { kind, .. }
+            | CommandError::BadOperator { kind, .. }
+            | CommandError::BadSender { kind, .. }
+            | CommandError::UnreadableSender { kind, .. } => kind.suffix(),
         }
     }
 }
@@ -111,7 +124,15 @@ impl fmt::Display for CommandError {
                 )
             }
             CommandError::UnknownName { error, .. } => write!(f, "{key}: {error}"),
-            CommandError::BadOperator(e) => write!(f, "{key}: {e}"),
+            CommandError::BadOperator { error, .. } => write!(f, "{key}: {error}"),
+            CommandError::BadSender { error, .. } => {
+                write!(f, "{key}: the attachment names the sender, and {error}")
+            }
+            CommandError::UnreadableSender { len, .. } => write!(
+                f,
+                "{key}: the attachment ({len} bytes) is not an operator id; it must be the \
+                 sender's operator id as UTF-8 text"
+            ),
         }
     }
 }
@@ -150,6 +171,7 @@ fn expected(kind: CommandKind) -> String {
         CommandKind::Gait => format!("a gait name, one of {}", Gait::names()),
         CommandKind::Mode => format!("a mode name, one of {}", Mode::names()),
         CommandKind::Heartbeat => r#"{"operator": "<id>", "seq": <integer>}"#.to_string(),
+        CommandKind::TakeControl => "an operator id as a string".to_string(),
         _ => format!("a number from {}", allowed(kind)),
     }
 }
@@ -164,6 +186,7 @@ impl Command {
             Command::Height(_) => CommandKind::Height,
             Command::Mode(_) => CommandKind::Mode,
             Command::Heartbeat(_) => CommandKind::Heartbeat,
+            Command::TakeControl(_) => CommandKind::TakeControl,
         }
     }
 
@@ -184,9 +207,8 @@ impl Command {
             | Command::Amplitude(v)
             | Command::Turn(v)
             | Command::Height(v) => *v,
-            Command::Heartbeat(hb) => {
-                return validate_operator_id(&hb.operator).map_err(CommandError::BadOperator)
-            }
+            Command::Heartbeat(hb) => return operator_id(kind, &hb.operator),
+            Command::TakeControl(id) => return operator_id(kind, id),
             Command::Gait(_) | Command::Mode(_) => return Ok(()),
         };
         let Some(r) = range_of(kind) else {
@@ -214,6 +236,7 @@ impl Command {
                 Command::Gait(g) => postcard::to_allocvec(g),
                 Command::Mode(m) => postcard::to_allocvec(m),
                 Command::Heartbeat(hb) => postcard::to_allocvec(hb),
+                Command::TakeControl(id) => postcard::to_allocvec(id),
                 Command::Frequency(v)
                 | Command::Amplitude(v)
                 | Command::Turn(v)
@@ -224,6 +247,7 @@ impl Command {
                 Command::Gait(g) => serde_json::to_vec(g),
                 Command::Mode(m) => serde_json::to_vec(m),
                 Command::Heartbeat(hb) => serde_json::to_vec(hb),
+                Command::TakeControl(id) => serde_json::to_vec(id),
                 Command::Frequency(v)
                 | Command::Amplitude(v)
                 | Command::Turn(v)
@@ -235,6 +259,37 @@ impl Command {
             }),
         }
     }
+}
+
+fn operator_id(kind: CommandKind, id: &str) -> Result<(), CommandError> {
+    validate_operator_id(id).map_err(|error| CommandError::BadOperator { kind, error })
+}
+
+/// The sender of a command, from the sample's attachment: the operator id as UTF-8 text, or
+/// `None` when the sample has no attachment (the zenoh tools, a script). Surrounding whitespace
+/// is ignored; anything else that is not a valid operator id is an error.
+pub fn decode_sender(
+    kind: CommandKind,
+    attachment: Option<&[u8]>,
+) -> Result<Option<String>, CommandError> {
+    let Some(bytes) = attachment else {
+        return Ok(None);
+    };
+    let unreadable = || CommandError::UnreadableSender {
+        kind,
+        len: bytes.len(),
+    };
+    if bytes.len() > 4 * crate::keys::MAX_ID_LEN {
+        return Err(unreadable());
+    }
+    let text = std::str::from_utf8(bytes).map_err(|_| unreadable())?.trim();
+    validate_operator_id(text).map_err(|error| CommandError::BadSender { kind, error })?;
+    Ok(Some(text.to_string()))
+}
+
+/// The attachment that names `operator` as a command's sender (see [`decode_sender`]).
+pub fn sender_attachment(operator: &str) -> Vec<u8> {
+    operator.as_bytes().to_vec()
 }
 
 /// Decodes and validates one command. `encoding` is the sample's encoding string: postcard when
@@ -316,11 +371,26 @@ fn from_postcard(kind: CommandKind, payload: &[u8]) -> Result<Command, CommandEr
         CommandKind::Gait => Command::Gait(Gait::ALL[index("gait")?]),
         CommandKind::Mode => Command::Mode(Mode::ALL[index("mode")?]),
         CommandKind::Heartbeat => Command::Heartbeat(pc(kind, payload)?),
+        CommandKind::TakeControl => Command::TakeControl(pc::<String>(kind, payload)?),
         _ => number(kind, pc(kind, payload)?),
     })
 }
 
+/// Only the documented object form: serde would also take `["laptop", 17]`, which no client
+/// should come to rely on.
+fn heartbeat_from_json(payload: &[u8]) -> Result<Heartbeat, serde_json::Error> {
+    let value: serde_json::Value = serde_json::from_slice(payload)?;
+    if !value.is_object() {
+        return Err(serde::de::Error::custom(
+            r#"a heartbeat is a JSON object {"operator": "<id>", "seq": <integer>}"#,
+        ));
+    }
+    serde_json::from_value(value)
+}
+
+/// A numeric setpoint command; `-0` becomes `0` so that it is never echoed as `-0.0`.
 fn number(kind: CommandKind, v: f64) -> Command {
+    let v = if v == 0.0 { 0.0 } else { v };
     match kind {
         CommandKind::Frequency => Command::Frequency(v),
         CommandKind::Amplitude => Command::Amplitude(v),
@@ -355,8 +425,9 @@ fn from_json(kind: CommandKind, payload: &[u8], bare: bool) -> Result<Command, C
         CommandKind::Gait => Command::Gait(name()?.parse().map_err(unknown)?),
         CommandKind::Mode => Command::Mode(name()?.parse().map_err(unknown)?),
         CommandKind::Heartbeat => {
-            Command::Heartbeat(serde_json::from_slice(payload).map_err(|e| fail(&e))?)
+            Command::Heartbeat(heartbeat_from_json(payload).map_err(|e| fail(&e))?)
         }
+        CommandKind::TakeControl => Command::TakeControl(name()?),
         _ => {
             let v = match (serde_json::from_slice::<f64>(payload), word) {
                 (Ok(v), _) => v,

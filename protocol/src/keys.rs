@@ -1,4 +1,4 @@
-//! Key expressions of DESIGN.md section 3: builders, a parser, and id validation.
+//! Key expressions (protocol/PROTOCOL.md, section 1): builders, a parser, and id validation.
 //!
 //! Keys are plain strings so that this crate needs no zenoh; hand them to
 //! `session.declare_subscriber(...)` / `session.put(...)` as they are.
@@ -28,10 +28,12 @@ pub enum CommandKind {
     Height,
     Mode,
     Heartbeat,
+    /// `cmd/take-control`: the operator id that takes control authority.
+    TakeControl,
 }
 
 impl CommandKind {
-    pub const ALL: [CommandKind; 7] = [
+    pub const ALL: [CommandKind; 8] = [
         CommandKind::Gait,
         CommandKind::Frequency,
         CommandKind::Amplitude,
@@ -39,6 +41,7 @@ impl CommandKind {
         CommandKind::Height,
         CommandKind::Mode,
         CommandKind::Heartbeat,
+        CommandKind::TakeControl,
     ];
 
     /// Last key segment, e.g. `"frequency"`.
@@ -51,6 +54,7 @@ impl CommandKind {
             CommandKind::Height => "height",
             CommandKind::Mode => "mode",
             CommandKind::Heartbeat => "heartbeat",
+            CommandKind::TakeControl => "take-control",
         }
     }
 
@@ -78,15 +82,18 @@ pub enum TelemetryKind {
     Imu,
     Limits,
     Loop,
+    /// Simulation only: the physics plant's ground truth.
+    Body,
 }
 
 impl TelemetryKind {
-    pub const ALL: [TelemetryKind; 5] = [
+    pub const ALL: [TelemetryKind; 6] = [
         TelemetryKind::Joints,
         TelemetryKind::Cpg,
         TelemetryKind::Imu,
         TelemetryKind::Limits,
         TelemetryKind::Loop,
+        TelemetryKind::Body,
     ];
 
     /// Last key segment, e.g. `"joints"`.
@@ -97,6 +104,7 @@ impl TelemetryKind {
             TelemetryKind::Imu => "imu",
             TelemetryKind::Limits => "limits",
             TelemetryKind::Loop => "loop",
+            TelemetryKind::Body => "body",
         }
     }
 
@@ -283,6 +291,12 @@ impl Keys {
         self.at("info")
     }
 
+    /// `stoch/<id>/recorder`: the queryable that answers with the flight recorder's last minute
+    /// (a recording file's bytes; `stoch-operator fetch-recording`).
+    pub fn recorder(&self) -> String {
+        self.at("recorder")
+    }
+
     /// `stoch/<id>/alive`: the robot's liveliness token.
     pub fn alive(&self) -> String {
         self.at("alive")
@@ -351,7 +365,7 @@ pub enum KeyError {
     BadId { key: String, error: IdError },
     #[error(
         "key {key:?} is not a Stoch v1 key; after stoch/<id>/ expected cmd/<gait|frequency|\
-         amplitude|turn|height|mode|heartbeat>, telemetry/<joints|cpg|imu|limits|loop>, status, \
+         amplitude|turn|height|mode|heartbeat|take-control>, telemetry/<joints|cpg|imu|limits|loop|body>, status, \
          events, info, alive or operators/<op-id>, optionally under json/"
     )]
     Unknown { key: String },

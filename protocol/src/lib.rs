@@ -1,6 +1,7 @@
-//! Stoch wire protocol v1 (DESIGN.md section 3; reference in `protocol/PROTOCOL.md`).
+//! Stoch wire protocol v1 (the reference is `protocol/PROTOCOL.md`).
 //!
-//! This crate depends on neither zenoh nor tokio so that any tool can use it. It has:
+//! This crate depends on neither zenoh nor tokio so that any tool can use it (the optional
+//! `zenoh` feature adds [`zenoh_qos`], the QoS table in zenoh's types). It has:
 //!
 //! - [`keys`]: key-expression builders ([`Keys`]), a parser ([`parse_key`]) and id validation;
 //! - message types: [`Command`] and [`Heartbeat`]; the per-tick, allocation-free telemetry frames
@@ -35,14 +36,21 @@
 //! is capped at [`MAX_PAYLOAD_BYTES`]. A cargo-fuzz target checks this; with a nightly toolchain
 //! and `cargo install cargo-fuzz`, run it from `protocol/` with `cargo +nightly fuzz run decode`.
 
+pub mod angle;
+pub mod body;
 pub mod codec;
 pub mod command;
 pub mod error;
+pub mod event;
 pub mod keys;
+pub mod model;
+pub mod qos;
 pub mod schema;
 pub mod setpoint;
 pub mod status;
 pub mod telemetry;
+#[cfg(feature = "zenoh")]
+pub mod zenoh_qos;
 
 /// The protocol version, named in every encoding string (`stoch/v1/...`).
 pub const PROTOCOL_VERSION: u32 = 1;
@@ -50,18 +58,35 @@ pub const PROTOCOL_VERSION: u32 = 1;
 /// Payloads larger than this are rejected before decoding, and not produced by the encoders.
 pub const MAX_PAYLOAD_BYTES: usize = 64 * 1024;
 
+/// The largest message a Stoch session lets zenoh reassemble from a peer: a small multiple of
+/// [`MAX_PAYLOAD_BYTES`]. Zenoh reassembles a fragmented message before any payload check or
+/// access rule applies, and its default limit is 1 GiB, so without this a read-only or
+/// anonymous peer could make a robot with 1 GB of memory allocate hundreds of MB.
+pub const MAX_ZENOH_MESSAGE_BYTES: usize = 4 * MAX_PAYLOAD_BYTES;
+
+/// The zenoh configuration key that holds that limit.
+pub const ZENOH_MAX_MESSAGE_KEY: &str = "transport/link/rx/max_message_size";
+
+pub use body::{JOINT_COUNT, LEG_COUNT};
 pub use codec::{decode, decode_schema, Message, WireMessage};
-pub use command::{decode_command, decode_command_at, range_of, Command, CommandError, Heartbeat};
+pub use command::{
+    decode_command, decode_command_at, decode_sender, range_of, sender_attachment, Command,
+    CommandError, Heartbeat,
+};
 pub use error::{DecodeError, EncodeError, PayloadError};
 pub use keys::{
     parse_key, validate_operator_id, validate_robot_id, CommandKind, IdError, IdKind, IdProblem,
     KeyError, KeyKind, Keys, ParsedKey, TelemetryKind, ALL_ALIVE, DEFAULT_ROBOT_ID,
 };
+pub use qos::Qos;
 pub use schema::{parse_encoding, Format, Marking, ParsedEncoding, Schema};
 pub use setpoint::{range, Gait, Mode, Setpoints, UnknownName};
-pub use status::{Event, EventKind, Fault, Info, RobotMode, Status, Watchdog};
+pub use status::{
+    ControlCause, Event, EventDetail, EventKind, Fault, Info, ModeCause, OperatorChange,
+    OperatorState, RejectReason, RobotMode, Status, Watchdog, MAX_OPERATORS_IN_STATUS,
+};
 pub use telemetry::{
-    CpgFrame, ImuFrame, Joint, JointSample, JointsFrame, Leg, LimitsFrame, LoopHealth,
+    BodyFrame, CpgFrame, ImuFrame, Joint, JointSample, JointsFrame, Leg, LimitsFrame, LoopHealth,
 };
 
 /// The protocol reference, `protocol/PROTOCOL.md` (its Rust example is a doctest).

@@ -73,18 +73,20 @@ schema_table! {
     Schema::Command(CommandKind::Height) => "cmd/height",
     Schema::Command(CommandKind::Mode) => "cmd/mode",
     Schema::Command(CommandKind::Heartbeat) => "cmd/heartbeat",
+    Schema::Command(CommandKind::TakeControl) => "cmd/take-control",
     Schema::Telemetry(TelemetryKind::Joints) => "telemetry/joints",
     Schema::Telemetry(TelemetryKind::Cpg) => "telemetry/cpg",
     Schema::Telemetry(TelemetryKind::Imu) => "telemetry/imu",
     Schema::Telemetry(TelemetryKind::Limits) => "telemetry/limits",
     Schema::Telemetry(TelemetryKind::Loop) => "telemetry/loop",
+    Schema::Telemetry(TelemetryKind::Body) => "telemetry/body",
     Schema::Status => "status",
     Schema::Events => "events",
     Schema::Info => "info",
 }
 
 impl Schema {
-    /// All 15 schemas: 7 commands, 5 telemetry, status, events, info.
+    /// All 17 schemas: 8 commands, 6 telemetry, status, events, info.
     pub fn all() -> impl Iterator<Item = Schema> {
         let commands = CommandKind::ALL.into_iter().map(Schema::Command);
         let telemetry = TelemetryKind::ALL.into_iter().map(Schema::Telemetry);

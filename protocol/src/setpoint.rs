@@ -5,7 +5,8 @@ use std::fmt;
 use std::ops::RangeInclusive;
 use std::str::FromStr;
 
-/// The gaits of DESIGN.md section 4.5, in table order (the operator's keys `1`-`8`).
+/// The gaits of the gait table (docs/control-law.md, section Gait table), in table order (the
+/// operator's keys `1`-`8`).
 ///
 /// On the wire: postcard encodes the table index as a varint, JSON the kebab-case name.
 #[derive(
@@ -94,7 +95,7 @@ impl fmt::Display for Gait {
     }
 }
 
-/// Robot modes (DESIGN.md section 5). `Reset` is a command only: it clears a latched e-stop.
+/// Robot modes (docs/safety.md). `Reset` is a command only: it clears a latched e-stop.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
@@ -162,7 +163,7 @@ impl fmt::Display for Mode {
     }
 }
 
-/// Allowed command ranges (DESIGN.md section 3), inclusive.
+/// Allowed command ranges (protocol/PROTOCOL.md, section 3), inclusive.
 pub mod range {
     use super::RangeInclusive;
     pub const FREQUENCY_HZ: RangeInclusive<f64> = 0.0..=3.0;
@@ -213,8 +214,25 @@ impl Setpoints {
         .try_for_each(Command::validate)
     }
 
+    /// The field of this struct (and of a `[setpoints]` configuration table) that a setpoint
+    /// command kind sets, e.g. `frequency_hz` for `cmd/frequency`.
+    pub fn field_name(kind: crate::CommandKind) -> &'static str {
+        use crate::CommandKind;
+        match kind {
+            CommandKind::Gait => "gait",
+            CommandKind::Frequency => "frequency_hz",
+            CommandKind::Amplitude => "amplitude",
+            CommandKind::Turn => "turn",
+            CommandKind::Height => "height_m",
+            CommandKind::Mode => "mode",
+            CommandKind::Heartbeat => "heartbeat",
+            CommandKind::TakeControl => "take_control",
+        }
+    }
+
     /// Applies a setpoint command (gait, frequency, amplitude, turn, height) and returns `true`;
-    /// returns `false` and changes nothing for `mode` and `heartbeat`, which are not setpoints.
+    /// returns `false` and changes nothing for `mode`, `heartbeat` and `take-control`, which are
+    /// not setpoints.
     /// The caller validates first ([`crate::decode_command`] already has).
     pub fn apply(&mut self, command: &crate::Command) -> bool {
         use crate::Command;
@@ -224,7 +242,7 @@ impl Setpoints {
             Command::Amplitude(v) => self.amplitude = v,
             Command::Turn(v) => self.turn = v,
             Command::Height(v) => self.height_m = v,
-            Command::Mode(_) | Command::Heartbeat(_) => return false,
+            Command::Mode(_) | Command::Heartbeat(_) | Command::TakeControl(_) => return false,
         }
         true
     }

@@ -3,9 +3,12 @@
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
-use crate::command::CommandError;
 use crate::setpoint::{Gait, Mode, Setpoints};
 use crate::telemetry::Joint;
+
+pub use crate::event::{
+    ControlCause, Event, EventDetail, EventKind, ModeCause, OperatorChange, RejectReason,
+};
 
 /// The robot's state. Like [`Mode`] without `reset`, which is a command only.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -68,16 +71,17 @@ impl fmt::Display for RobotMode {
     }
 }
 
-/// The operator-loss watchdog (DESIGN.md section 5).
+/// The operator-loss watchdog (docs/safety.md, section Staged watchdog).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Watchdog {
-    /// An operator is present and its heartbeat is fresh.
+    /// An operator holds control and its heartbeats are fresh (its lease is renewed).
     Ok,
-    /// No operator has been seen since start (or since it was last released).
+    /// No operator has held control since start.
     #[default]
     NoOperator,
-    /// The operator was lost: the robot stopped stepping and stands.
+    /// The holder's lease lapsed (no heartbeat for the stand time, or its token went): the robot
+    /// stopped stepping and stands, and control is free.
     OperatorLostStand,
     /// Still nobody after the second timeout: the robot sat down.
     OperatorLostSit,
@@ -167,7 +171,29 @@ impl<'de> Deserialize<'de> for Fault {
     }
 }
 
+/// Most operators listed in [`Status::operators`] (the holder first, then those with a token).
+pub const MAX_OPERATORS_IN_STATUS: usize = 16;
+
+/// What the robot knows of one operator (one entry of [`Status::operators`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OperatorState {
+    pub id: String,
+    /// Its liveliness token `stoch/<id>/operators/<op-id>` is present: only then do its
+    /// heartbeats count.
+    pub token_present: bool,
+    /// Heartbeats accepted (their `seq` advanced).
+    pub heartbeats: u64,
+    /// Heartbeats never received: the sum of the gaps in `seq`.
+    pub lost_heartbeats: u64,
+    /// Heartbeats whose `seq` did not advance (replayed or duplicated): they renewed nothing.
+    pub stale_heartbeats: u64,
+    /// This operator holds control authority.
+    pub holds_control: bool,
+}
+
 /// `status`, on change and 1 Hz.
+///
+/// Postcard: fields in this order; the last five were appended in a later v1 revision.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Status {
     pub tick: u64,
@@ -175,7 +201,8 @@ pub struct Status {
     pub mode: RobotMode,
     /// `reset` is needed before the robot moves again.
     pub estop_latched: bool,
-    /// The setpoints in force, flattened (see [`Status::setpoints`]).
+    /// The setpoints asked for, flattened (see [`Status::setpoints`]); what the loop actually
+    /// uses is [`Status::applied`].
     pub gait: Gait,
     pub frequency_hz: f64,
     pub amplitude: f64,
@@ -184,12 +211,28 @@ pub struct Status {
     /// Active faults.
     pub faults: Vec<Fault>,
     pub watchdog: Watchdog,
-    /// The operator whose heartbeat the watchdog follows.
+    /// Same as [`Status::controlled_by`], kept for clients of the first v1 revision.
     pub active_operator: Option<String>,
-    /// Commands rejected since start (decode, range, unknown name, ...).
+    /// Commands rejected since start (decode, range, unknown name, not in control, ...).
     pub rejected_commands: u64,
     /// Commands accepted since start.
     pub accepted_commands: u64,
+    /// The operator holding control authority, or `None` when control is free.
+    #[serde(default)]
+    pub controlled_by: Option<String>,
+    /// The setpoints the loop applied at this tick: during a stop (watchdog, `stand` from walk)
+    /// frequency and amplitude are 0 while the asked ones stay; outside `walk` frequency,
+    /// amplitude and turn are 0 and the height is the one the pose ramps to (the sit height
+    /// while sitting).
+    #[serde(default)]
+    pub applied: Setpoints,
+    /// The operators the robot knows of (at most [`MAX_OPERATORS_IN_STATUS`]).
+    #[serde(default)]
+    pub operators: Vec<OperatorState>,
+    /// Loop events (mode changes, faults, ...) dropped since start because a tick produced more
+    /// than its event ring could take; their effects happened, only the report is missing.
+    #[serde(default)]
+    pub dropped_events: u64,
 }
 
 impl Status {
@@ -210,58 +253,6 @@ impl Status {
         self.amplitude = sp.amplitude;
         self.turn = sp.turn;
         self.height_m = sp.height_m;
-    }
-}
-
-/// What an [`Event`] reports.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EventKind {
-    /// A command was rejected; `key` says which.
-    Rejected,
-    /// A fault was raised.
-    Fault,
-    /// A fault went away.
-    FaultCleared,
-    /// The mode changed.
-    Mode,
-    /// The watchdog changed state.
-    Watchdog,
-    /// An operator appeared or disappeared.
-    Operator,
-    /// Anything else worth a line in a log (start-up, shutdown, ...).
-    Notice,
-}
-
-/// `events`, when they happen.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Event {
-    pub tick: u64,
-    pub stamp_ns: u64,
-    pub kind: EventKind,
-    /// One sentence, for humans.
-    pub message: String,
-    /// For rejections: the key suffix, e.g. `"cmd/frequency"`.
-    pub key: Option<String>,
-}
-
-impl Event {
-    pub fn new(tick: u64, stamp_ns: u64, kind: EventKind, message: impl Into<String>) -> Event {
-        Event {
-            tick,
-            stamp_ns,
-            kind,
-            message: message.into(),
-            key: None,
-        }
-    }
-
-    /// The event for a rejected command: the error's sentence and key.
-    pub fn rejected(tick: u64, stamp_ns: u64, error: &CommandError) -> Event {
-        Event {
-            key: Some(error.key().to_string()),
-            ..Event::new(tick, stamp_ns, EventKind::Rejected, error.to_string())
-        }
     }
 }
 

@@ -10,101 +10,10 @@
 //! values finite (report a bad reading with its flag, e.g. `ImuFrame::valid`, not with NaN).
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 use crate::setpoint::Gait;
 
-/// The four legs, index 0 to 3.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Leg {
-    Fl,
-    Fr,
-    Hl,
-    Hr,
-}
-
-impl Leg {
-    pub const ALL: [Leg; 4] = [Leg::Fl, Leg::Fr, Leg::Hl, Leg::Hr];
-
-    /// `"fl"`, `"fr"`, `"hl"` or `"hr"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Leg::Fl => "fl",
-            Leg::Fr => "fr",
-            Leg::Hl => "hl",
-            Leg::Hr => "hr",
-        }
-    }
-
-    pub const fn index(self) -> usize {
-        self as usize
-    }
-}
-
-/// The eight joints in PCA9685 channel order (DESIGN.md section 6): index 0 to 7.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Joint {
-    FlHip,
-    FlKnee,
-    FrHip,
-    FrKnee,
-    HlHip,
-    HlKnee,
-    HrHip,
-    HrKnee,
-}
-
-impl Joint {
-    pub const ALL: [Joint; 8] = [
-        Joint::FlHip,
-        Joint::FlKnee,
-        Joint::FrHip,
-        Joint::FrKnee,
-        Joint::HlHip,
-        Joint::HlKnee,
-        Joint::HrHip,
-        Joint::HrKnee,
-    ];
-
-    /// e.g. `"fl-hip"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Joint::FlHip => "fl-hip",
-            Joint::FlKnee => "fl-knee",
-            Joint::FrHip => "fr-hip",
-            Joint::FrKnee => "fr-knee",
-            Joint::HlHip => "hl-hip",
-            Joint::HlKnee => "hl-knee",
-            Joint::HrHip => "hr-hip",
-            Joint::HrKnee => "hr-knee",
-        }
-    }
-
-    /// Index in [`Joint::ALL`] and in [`JointsFrame::joints`]; also the servo channel by default.
-    pub const fn index(self) -> usize {
-        self as usize
-    }
-
-    pub const fn leg(self) -> Leg {
-        Leg::ALL[self.index() / 2]
-    }
-
-    pub const fn is_knee(self) -> bool {
-        self.index() % 2 == 1
-    }
-
-    pub fn from_name(name: &str) -> Option<Joint> {
-        Joint::ALL.into_iter().find(|j| j.name() == name)
-    }
-}
-
-impl fmt::Display for Joint {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use crate::body::{Joint, Leg};
 
 /// One joint in one tick.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -131,6 +40,11 @@ pub struct JointsFrame {
 }
 
 /// `telemetry/cpg`, every tick: the oscillator state and the foot positions it produced.
+///
+/// The CPG runs only in walk mode. Outside it `omega_rad_s` and `omega_desired_rad_s` are 0,
+/// `phase_rad` and `offset_rad` hold where it will resume, and the foot fields (both the
+/// filtered and the target ones) are where the feet are now: the commanded pose, or the
+/// measured one when relaxed.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct CpgFrame {
     pub tick: u64,
@@ -185,6 +99,27 @@ pub struct ImuFrame {
     /// False when the IMU could not be read this tick; the other fields then hold the last
     /// good reading (or zeros).
     pub valid: bool,
+}
+
+/// `telemetry/body`, every tick, **simulation only**: the physics plant's ground truth of the
+/// trunk, which no real robot can measure (a robot on hardware never publishes it).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct BodyFrame {
+    pub tick: u64,
+    pub stamp_ns: u64,
+    /// The point midway between the hip axes, world frame: x forward at start, y left, z up, m.
+    pub position_m: [f64; 3],
+    /// Its velocity, world frame, m/s.
+    pub velocity_m_s: [f64; 3],
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    /// About the world's z axis, rad/s.
+    pub yaw_rate_rad_s: f64,
+    /// Foot on the ground, FL FR HL HR.
+    pub contacts: [bool; 4],
+    /// Torque each servo applies, joint order (a knee's acts on the shank's absolute angle), N·m.
+    pub torque_n_m: [f64; 8],
 }
 
 /// `telemetry/limits`, on change and 1 Hz.

@@ -140,7 +140,7 @@ fn integers_are_numbers() {
 
 #[test]
 fn the_json_shapes_of_section_3() {
-    let cases: [(CommandKind, &str, Command); 7] = [
+    let cases: [(CommandKind, &str, Command); 8] = [
         (CommandKind::Gait, r#""trot""#, Command::Gait(Gait::Trot)),
         (CommandKind::Frequency, "2.0", Command::Frequency(2.0)),
         (CommandKind::Amplitude, "0.8", Command::Amplitude(0.8)),
@@ -154,6 +154,11 @@ fn the_json_shapes_of_section_3() {
                 operator: "laptop".into(),
                 seq: 17,
             }),
+        ),
+        (
+            CommandKind::TakeControl,
+            r#""laptop""#,
+            Command::TakeControl("laptop".into()),
         ),
     ];
     for (kind, text, want) in cases {
@@ -310,5 +315,104 @@ fn setpoints_validate_like_commands() {
     assert_eq!(
         bad.validate().unwrap_err().to_string(),
         "cmd/height: 0.5 m is out of range; allowed 0.16 to 0.22 m"
+    );
+}
+
+/// `-0` is zero: accepted, and never echoed back as `-0.0`.
+#[test]
+fn negative_zero_becomes_zero_in_both_encodings() {
+    for kind in [
+        CommandKind::Turn,
+        CommandKind::Amplitude,
+        CommandKind::Frequency,
+    ] {
+        for decoded in [
+            json(kind, "-0").unwrap(),
+            json(kind, "-0.0").unwrap(),
+            postcard(&number(kind, -0.0)).unwrap(),
+        ] {
+            let value = match decoded {
+                Command::Frequency(v) | Command::Amplitude(v) | Command::Turn(v) => v,
+                other => panic!("{other:?}"),
+            };
+            assert!(
+                value == 0.0 && value.is_sign_positive(),
+                "{kind}: {value:?}"
+            );
+            let echoed = String::from_utf8(decoded.encode(Format::Json).unwrap()).unwrap();
+            assert_eq!(echoed, "0.0", "{kind}");
+        }
+    }
+}
+
+/// Only the documented object form of a heartbeat is accepted; serde's array form is not.
+#[test]
+fn a_heartbeat_in_array_form_is_rejected() {
+    let object = json(
+        CommandKind::Heartbeat,
+        r#"{"operator": "laptop", "seq": 17}"#,
+    );
+    assert!(object.is_ok(), "{object:?}");
+    let error = json(CommandKind::Heartbeat, r#"["laptop", 17]"#).unwrap_err();
+    let text = error.to_string();
+    assert!(text.contains("a heartbeat is a JSON object"), "{text}");
+    assert_eq!(error.key(), "cmd/heartbeat");
+}
+
+#[test]
+fn take_control_names_a_valid_operator() {
+    let take = |text: &str| json(CommandKind::TakeControl, text);
+    assert_eq!(
+        take(r#""laptop-a""#),
+        Ok(Command::TakeControl("laptop-a".into()))
+    );
+    let bare = decode_command(CommandKind::TakeControl, Some("text/plain"), b"laptop-a");
+    assert_eq!(bare, Ok(Command::TakeControl("laptop-a".into())));
+    let err = take(r#""Laptop""#).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "cmd/take-control: operator id \"Laptop\" is invalid: it starts with 'L'; ids match \
+         [a-z0-9][a-z0-9_-]{0,31}"
+    );
+    assert_eq!(err.key(), "cmd/take-control");
+    let err = take("17").unwrap_err();
+    assert!(
+        err.to_string()
+            .ends_with("expected an operator id as a string"),
+        "{err}"
+    );
+    let cmd = Command::TakeControl("tablet".into());
+    assert_eq!(postcard(&cmd), Ok(cmd));
+}
+
+#[test]
+fn the_sender_is_the_attachment_as_an_operator_id() {
+    let kind = CommandKind::Frequency;
+    assert_eq!(decode_sender(kind, None), Ok(None));
+    assert_eq!(
+        decode_sender(kind, Some(&sender_attachment("laptop-a"))),
+        Ok(Some("laptop-a".into()))
+    );
+    assert_eq!(
+        decode_sender(kind, Some(b" laptop-a\n")),
+        Ok(Some("laptop-a".into()))
+    );
+    let err = decode_sender(kind, Some(b"Laptop")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "cmd/frequency: the attachment names the sender, and operator id \"Laptop\" is invalid: \
+         it starts with 'L'; ids match [a-z0-9][a-z0-9_-]{0,31}"
+    );
+    let err = decode_sender(kind, Some(&[0xff, 0xfe])).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "cmd/frequency: the attachment (2 bytes) is not an operator id; it must be the sender's \
+         operator id as UTF-8 text"
+    );
+    assert!(decode_sender(kind, Some(&[b'a'; 5000])).is_err());
+    assert_eq!(
+        RejectReason::of(&err),
+        RejectReason::BadSender,
+        "the event names the reason"
     );
 }

@@ -16,7 +16,7 @@ fn encoding_strings_name_codec_version_and_schema() {
         assert_eq!(s.json_encoding(), format!("application/json;{}", s.name()));
         assert_eq!(s.encoding(Format::Json), s.json_encoding());
     }
-    assert_eq!(Schema::all().count(), 15);
+    assert_eq!(Schema::all().count(), 17);
     assert_eq!(
         JointsFrame::encoding(Format::Postcard),
         "application/x-postcard;stoch/v1/telemetry/joints"
@@ -192,11 +192,20 @@ fn json_shapes_of_section_3() {
     );
     assert_eq!(v["watchdog"], json!("no-operator"));
     assert_eq!(v["active_operator"], json!("laptop"));
+    assert_eq!(v["controlled_by"], json!(null));
+    assert_eq!(v["applied"]["frequency_hz"], json!(2.0));
+    assert_eq!(v["operators"], json!([]));
+    assert_eq!(v["dropped_events"], json!(0));
 
     let err = decode_command(CommandKind::Gait, None, b"\"jog\"").unwrap_err();
     let v = to_json(&Event::rejected(1, 2, &err));
     assert_eq!(v["kind"], json!("rejected"));
     assert_eq!(v["key"], json!("cmd/gait"));
+    assert_eq!(
+        v["detail"],
+        json!({"rejected": {"key": "cmd/gait", "reason": "unknown-name", "operator": null,
+                            "holder": null, "count": 1}})
+    );
     assert!(v["message"]
         .as_str()
         .unwrap()

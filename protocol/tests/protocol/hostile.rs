@@ -132,6 +132,9 @@ fn allocation_is_bounded_by_the_payload_even_when_lengths_are_honest() {
     status.extend(varint);
     status.resize(status.len() + count, 0);
     status.extend([0, 0, 0, 0]); // watchdog, no operator, two counters
+    status.extend([0, 0]); // no holder, applied gait
+    status.extend([0u8; 32]); // applied frequency, amplitude, turn, height
+    status.extend([0, 0]); // no operators, no dropped events
     assert!(status.len() <= MAX_PAYLOAD_BYTES);
     let (r, largest) =
         largest_allocation(|| Status::decode(Some("application/x-postcard"), &status));

@@ -18,6 +18,7 @@ fn builders_give_the_keys_of_section_3() {
             "stoch/stoch/cmd/height",
             "stoch/stoch/cmd/mode",
             "stoch/stoch/cmd/heartbeat",
+            "stoch/stoch/cmd/take-control",
         ]
     );
     let tel: Vec<String> = TelemetryKind::ALL.iter().map(|t| k.telemetry(*t)).collect();
@@ -29,6 +30,7 @@ fn builders_give_the_keys_of_section_3() {
             "stoch/stoch/telemetry/imu",
             "stoch/stoch/telemetry/limits",
             "stoch/stoch/telemetry/loop",
+            "stoch/stoch/telemetry/body",
         ]
     );
     assert_eq!(k.cmd_all(), "stoch/stoch/cmd/**");

@@ -5,6 +5,7 @@ mod commands;
 mod docs;
 mod encodings;
 mod golden;
+mod golden_samples;
 mod hostile;
 mod keys;
 mod roundtrip;

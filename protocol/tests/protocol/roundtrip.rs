@@ -84,7 +84,10 @@ proptest! {
     fn setpoints_apply_what_commands_set(cmd in s::valid_command()) {
         let mut sp = Setpoints::default();
         let changed = sp.apply(&cmd);
-        prop_assert_eq!(changed, !matches!(cmd, Command::Mode(_) | Command::Heartbeat(_)));
+        prop_assert_eq!(
+            changed,
+            !matches!(cmd, Command::Mode(_) | Command::Heartbeat(_) | Command::TakeControl(_))
+        );
         prop_assert!(sp.validate().is_ok());
     }
 }

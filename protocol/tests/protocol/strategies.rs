@@ -80,6 +80,28 @@ pub fn cpg() -> impl Strategy<Value = CpgFrame> {
     )
 }
 
+pub fn body() -> impl Strategy<Value = BodyFrame> {
+    (
+        (any::<u64>(), any::<u64>(), f3(), f3()),
+        (f(), f(), f(), f()),
+        (any::<[bool; 4]>(), [f(), f(), f(), f(), f(), f(), f(), f()]),
+    )
+        .prop_map(
+            |((tick, stamp_ns, p, v), (r, pi, y, w), (contacts, torque_n_m))| BodyFrame {
+                tick,
+                stamp_ns,
+                position_m: p,
+                velocity_m_s: v,
+                roll_rad: r,
+                pitch_rad: pi,
+                yaw_rad: y,
+                yaw_rate_rad_s: w,
+                contacts,
+                torque_n_m,
+            },
+        )
+}
+
 pub fn imu() -> impl Strategy<Value = ImuFrame> {
     (
         any::<u64>(),
@@ -176,8 +198,19 @@ pub fn status() -> impl Strategy<Value = Status> {
         any::<u64>(),
         any::<u64>(),
     );
-    (head, sp, tail).prop_map(
-        |((tick, stamp_ns, mode, estop), (g, fr, a, t, h), (faults, wd, op, rej, acc))| Status {
+    let appended = (
+        prop::option::of(id()),
+        setpoints(),
+        prop::collection::vec(operator_state(), 0..4),
+        any::<u64>(),
+    );
+    (head, sp, tail, appended).prop_map(
+        |(
+            (tick, stamp_ns, mode, estop),
+            (g, fr, a, t, h),
+            (faults, wd, op, rej, acc),
+            (controlled_by, applied, operators, dropped_events),
+        )| Status {
             tick,
             stamp_ns,
             mode,
@@ -192,8 +225,112 @@ pub fn status() -> impl Strategy<Value = Status> {
             active_operator: op,
             rejected_commands: rej,
             accepted_commands: acc,
+            controlled_by,
+            applied,
+            operators,
+            dropped_events,
         },
     )
+}
+
+fn setpoints() -> impl Strategy<Value = Setpoints> {
+    (gait(), f(), f(), f(), f()).prop_map(|(gait, frequency_hz, amplitude, turn, height_m)| {
+        Setpoints {
+            gait,
+            frequency_hz,
+            amplitude,
+            turn,
+            height_m,
+        }
+    })
+}
+
+fn operator_state() -> impl Strategy<Value = OperatorState> {
+    (id(), any::<bool>(), any::<[u64; 3]>(), any::<bool>()).prop_map(|(id, token, n, holds)| {
+        OperatorState {
+            id,
+            token_present: token,
+            heartbeats: n[0],
+            lost_heartbeats: n[1],
+            stale_heartbeats: n[2],
+            holds_control: holds,
+        }
+    })
+}
+
+fn reject_reason() -> impl Strategy<Value = RejectReason> {
+    prop::sample::select(vec![
+        RejectReason::NotACommand,
+        RejectReason::Undecodable,
+        RejectReason::OutOfRange,
+        RejectReason::NotFinite,
+        RejectReason::UnknownName,
+        RejectReason::BadOperator,
+        RejectReason::BadSender,
+        RejectReason::NotInControl,
+        RejectReason::StaleHeartbeat,
+        RejectReason::NoToken,
+        RejectReason::NoHeartbeats,
+        RejectReason::SenderMismatch,
+        RejectReason::Suppressed,
+        RejectReason::EstopLatched,
+        RejectReason::NoLiveOperator,
+        RejectReason::NoMeasuredPose,
+        RejectReason::NothingToReset,
+        RejectReason::Faulted,
+        RejectReason::ShuttingDown,
+    ])
+}
+
+fn mode_cause() -> impl Strategy<Value = ModeCause> {
+    prop::sample::select(vec![
+        ModeCause::Request,
+        ModeCause::Sequence,
+        ModeCause::Watchdog,
+        ModeCause::Fault,
+        ModeCause::Shutdown,
+    ])
+}
+
+fn control_cause() -> impl Strategy<Value = ControlCause> {
+    prop::sample::select(vec![
+        ControlCause::FirstHeartbeat,
+        ControlCause::TakeControl,
+        ControlCause::LeaseLapsed,
+        ControlCause::TokenGone,
+    ])
+}
+
+fn detail() -> impl Strategy<Value = EventDetail> {
+    let op = || prop::option::of(id());
+    prop_oneof![
+        ("[a-z/-]{0,20}", reject_reason(), op(), op(), any::<u64>()).prop_map(
+            |(key, reason, operator, holder, count)| EventDetail::Rejected {
+                key,
+                reason,
+                operator,
+                holder,
+                count,
+            }
+        ),
+        (robot_mode(), robot_mode(), mode_cause())
+            .prop_map(|(from, to, cause)| EventDetail::Mode { from, to, cause }),
+        fault().prop_map(|fault| EventDetail::Fault { fault }),
+        (watchdog(), watchdog()).prop_map(|(from, to)| EventDetail::Watchdog { from, to }),
+        (id(), any::<bool>()).prop_map(|(operator, arrived)| EventDetail::Operator {
+            operator,
+            change: if arrived {
+                OperatorChange::Arrived
+            } else {
+                OperatorChange::Left
+            },
+        }),
+        (op(), op(), control_cause()).prop_map(|(from, to, cause)| EventDetail::Control {
+            from,
+            to,
+            cause
+        }),
+    ]
 }
 
 pub fn event() -> impl Strategy<Value = Event> {
@@ -205,6 +342,7 @@ pub fn event() -> impl Strategy<Value = Event> {
         EventKind::Watchdog,
         EventKind::Operator,
         EventKind::Notice,
+        EventKind::Control,
     ]);
     (
         any::<u64>(),
@@ -212,13 +350,15 @@ pub fn event() -> impl Strategy<Value = Event> {
         kind,
         ".{0,80}",
         prop::option::of("[a-z/]{0,20}"),
+        prop::option::of(detail()),
     )
-        .prop_map(|(tick, stamp_ns, kind, message, key)| Event {
+        .prop_map(|(tick, stamp_ns, kind, message, key, detail)| Event {
             tick,
             stamp_ns,
             kind,
             message,
             key,
+            detail,
         })
 }
 
@@ -254,6 +394,7 @@ pub fn valid_command() -> impl Strategy<Value = Command> {
         mode().prop_map(Command::Mode),
         (id(), any::<u64>())
             .prop_map(|(operator, seq)| Command::Heartbeat(Heartbeat { operator, seq })),
+        id().prop_map(Command::TakeControl),
     ]
 }
 
@@ -266,6 +407,7 @@ pub fn message() -> impl Strategy<Value = Message> {
         imu().prop_map(Message::Imu),
         limits().prop_map(Message::Limits),
         loop_health().prop_map(Message::Loop),
+        body().prop_map(Message::Body),
         status().prop_map(Message::Status),
         event().prop_map(Message::Event),
         info().prop_map(Message::Info),
