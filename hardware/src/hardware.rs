@@ -30,6 +30,12 @@ pub trait RobotHardware: Send {
     fn advance_simulation(&mut self, dt_s: f64) {
         let _ = dt_s;
     }
+
+    /// The simulated body's ground truth (`telemetry/body`), when a physics plant provides one;
+    /// real hardware has none. `Copy`, so asking every tick does not allocate.
+    fn ground_truth(&self) -> Option<crate::sim::GroundTruth> {
+        None
+    }
 }
 
 /// `--hardware pi` or `--sim` (the default).

@@ -1,4 +1,4 @@
-//! The Stoch hardware layer (DESIGN.md section 6): drivers for the servo board, the encoders, the
+//! The Stoch hardware layer (docs/hardware.md): drivers for the servo board, the encoders, the
 //! IMU and the limit switches, written against embedded-hal 1.0, and a register-level simulated bus
 //! they run on unchanged.
 //!
@@ -26,7 +26,7 @@ pub use hardware::{open_hardware, HardwareKind, RobotHardware};
 #[cfg(target_os = "linux")]
 pub use linux::PiHardware;
 pub use readings::{
-    ImuReading, JointReading, LimitReading, ReadReport, SensorReadings, JOINT_COUNT, JOINT_NAMES,
+    ImuReading, JointReading, LimitReading, ReadReport, SensorReadings, JOINT_COUNT,
 };
 pub use rig::Rig;
 pub use shared::SharedI2c;

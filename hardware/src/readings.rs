@@ -1,33 +1,19 @@
 //! What one sensor read returns: fixed-size, `Copy` values the loop can reuse every tick.
 
 use crate::error::HwError;
+use serde::{Deserialize, Serialize};
 
-/// Number of actuated joints (and servos, encoders and limit switches).
-pub const JOINT_COUNT: usize = 8;
-
-/// Joint order everywhere (servo channels, encoder frames, limit switches, config arrays).
-pub const JOINT_NAMES: [&str; JOINT_COUNT] = [
-    "FL hip", "FL knee", "FR hip", "FR knee", "HL hip", "HL knee", "HR hip", "HR knee",
-];
+// Joint names and order, and the angle wrap, are defined once in the protocol crate.
+pub use stoch_protocol::angle::wrap_to_pi as wrap_pi;
+pub use stoch_protocol::JOINT_COUNT;
 
 /// The joint's name for messages, or `"unknown joint"` for an index out of range.
 pub fn joint_name(joint: usize) -> &'static str {
-    JOINT_NAMES.get(joint).copied().unwrap_or("unknown joint")
-}
-
-/// Wraps an angle to (-π, π].
-pub fn wrap_pi(angle_rad: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = angle_rad.rem_euclid(TAU);
-    if wrapped > PI {
-        wrapped - TAU
-    } else {
-        wrapped
-    }
+    stoch_protocol::Joint::label_of(joint)
 }
 
 /// One joint's encoder reading.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct JointReading {
     /// Calibrated joint angle in (-π, π]; the last good value when `valid` is false.
     pub angle_rad: f64,
@@ -40,7 +26,7 @@ pub struct JointReading {
 }
 
 /// One IMU sample with the fused attitude. Body frame: x forward, y left, z up.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ImuReading {
     /// Specific force; reads about (0, 0, +9.81) when level and still.
     pub accel_mps2: [f64; 3],
@@ -61,7 +47,7 @@ pub struct ImuReading {
 }
 
 /// One limit switch.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LimitReading {
     /// True when the switch is closed (the input is pulled below the configured threshold).
     pub pressed: bool,
@@ -73,7 +59,10 @@ pub struct LimitReading {
 }
 
 /// Everything [`crate::RobotHardware::read_sensors`] fills in, in joint order.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+///
+/// The flight recorder (stoch-robot) stores these types as they are: reordering or retyping a
+/// field here changes its file format.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SensorReadings {
     pub joints: [JointReading; JOINT_COUNT],
     pub imu: ImuReading,

@@ -1,8 +1,6 @@
 //! The hardware layer on the simulated bus: exact bytes, one full tick, the chip models, every
 //! injected fault's reaction, determinism and allocation-free ticks.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::TAU;
 
 use embedded_hal::i2c::{Error as _, ErrorKind, I2c, NoAcknowledgeSource};
@@ -17,31 +15,12 @@ use stoch_hardware::{
 // ---------------------------------------------------------------------------------------------
 // Allocation counting (per thread, so parallel tests do not disturb each other).
 
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+static GLOBAL: stoch_test_support::alloc::MeteringAllocator =
+    stoch_test_support::alloc::MeteringAllocator;
 
 fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
+    stoch_test_support::alloc::allocations_on_this_thread()
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,11 +1,13 @@
-//! Hardware configuration (DESIGN.md section 6). The robot crate embeds [`HardwareConfig`] in its
+//! Hardware configuration (docs/hardware.md). The robot crate embeds [`HardwareConfig`] in its
 //! TOML file as the `[hardware]` table; every field has a default, so an empty table is valid.
 
 use serde::{Deserialize, Serialize};
 
 use crate::readings::JOINT_COUNT;
+pub use physics::{PhysicsParams, PlantKind};
 pub use sim::{SimConfig, SimImuConfig, SimServoConfig, SwitchSide};
 
+mod physics;
 mod sim;
 
 /// A mounting direction: `1` (same sense as the joint) or `-1` (reversed) in TOML.

@@ -3,10 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{check_positive, Direction};
+use super::{check_positive, Direction, PhysicsParams, PlantKind};
 use crate::readings::JOINT_COUNT;
 
-/// The standing pose's hip angle for 0.12 + 0.12 m links at 0.20 m (DESIGN.md section 4.4).
+/// The standing pose's hip angle for 0.12 + 0.12 m links at 0.20 m (docs/control-law.md,
+/// section IK and FK).
 const STAND_HIP_RAD: f64 = -0.585_685_543_457_150_8;
 
 /// Which side of `switch_rad` presses a limit switch.
@@ -39,6 +40,11 @@ pub struct SimConfig {
     /// Limit-switch input voltage when open (pulled up) and when closed.
     pub switch_released_v: f64,
     pub switch_pressed_v: f64,
+    /// What moves the joints: `"kinematic"` (servo models on a fixed body, the default) or
+    /// `"physics"` (the rigid-body robot of `stoch-physics`; `stoch-robot --physics`).
+    pub plant: PlantKind,
+    /// The physical truth of the physics plant.
+    pub physics: PhysicsParams,
 }
 
 impl Default for SimConfig {
@@ -65,6 +71,8 @@ impl Default for SimConfig {
             imu: SimImuConfig::default(),
             switch_released_v: 3.3,
             switch_pressed_v: 0.05,
+            plant: PlantKind::Kinematic,
+            physics: PhysicsParams::default(),
         }
     }
 }
@@ -187,7 +195,8 @@ impl SimConfig {
         if noise.iter().any(|n| !(n.is_finite() && *n >= 0.0)) {
             return Err("hardware.sim.imu noise levels must be zero or positive".to_owned());
         }
-        check_positive("hardware.sim.switch_released_v", self.switch_released_v)
+        check_positive("hardware.sim.switch_released_v", self.switch_released_v)?;
+        self.physics.validate()
     }
 }
 

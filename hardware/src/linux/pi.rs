@@ -2,15 +2,21 @@
 
 use super::{LinuxI2c, PiSpi};
 use crate::config::HardwareConfig;
-use crate::error::{HwError, InitError};
-use crate::hardware::{HardwareKind, RobotHardware};
-use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
-use crate::rig::Rig;
+use crate::error::InitError;
+use crate::hardware::HardwareKind;
+use crate::rig::{Backend, Rig};
 use crate::shared::SharedI2c;
 
-/// The real robot.
-pub struct PiHardware {
-    rig: Rig<SharedI2c<LinuxI2c>, PiSpi>,
+/// The real robot: a [`Rig`] on the Pi's devices.
+pub type PiHardware = Rig<SharedI2c<LinuxI2c>, PiSpi, PiBackend>;
+
+/// The Pi moves on its own and knows no ground truth: only its kind differs.
+pub struct PiBackend;
+
+impl Backend for PiBackend {
+    fn kind(&self) -> HardwareKind {
+        HardwareKind::Pi
+    }
 }
 
 impl PiHardware {
@@ -23,31 +29,13 @@ impl PiHardware {
         config.validate().map_err(InitError::Config)?;
         let i2c = SharedI2c::new(LinuxI2c::open(&config.i2c.device)?);
         let spi = PiSpi::open(&config.encoders)?;
-        let mut rig = Rig::new(i2c, spi, config, prescale)?;
+        let mut rig = Rig::on_buses(i2c, spi, config, prescale, PiBackend)?;
         rig.init()?;
         tracing::info!(
             i2c = %config.i2c.device,
             prescale,
             "Pi hardware ready"
         );
-        Ok(PiHardware { rig })
-    }
-}
-
-impl RobotHardware for PiHardware {
-    fn read_sensors(&mut self, dt_s: f64, out: &mut SensorReadings) -> ReadReport {
-        self.rig.read_sensors(dt_s, out)
-    }
-
-    fn write_servo_counts(&mut self, counts: &[u16; JOINT_COUNT]) -> Result<(), HwError> {
-        self.rig.write_servo_counts(counts)
-    }
-
-    fn relax(&mut self) -> Result<(), HwError> {
-        self.rig.relax()
-    }
-
-    fn kind(&self) -> HardwareKind {
-        HardwareKind::Pi
+        Ok(rig)
     }
 }

@@ -4,15 +4,26 @@ use super::bus::{SimBus, SimI2c, SimSpi};
 use super::faults::Fault;
 use super::world::SimWorld;
 use crate::config::HardwareConfig;
-use crate::error::{HwError, InitError};
-use crate::hardware::{HardwareKind, RobotHardware};
-use crate::readings::{ReadReport, SensorReadings, JOINT_COUNT};
-use crate::rig::Rig;
+use crate::error::InitError;
+use crate::hardware::HardwareKind;
+use crate::rig::{Backend, Rig};
 
-/// The simulated robot behind the same drivers as the real one.
-pub struct SimHardware {
-    rig: Rig<SimI2c, SimSpi>,
-    bus: SimBus,
+/// The simulated robot behind the same drivers as the real one: a [`Rig`] on the simulated
+/// bus, whose backend is the bus itself (it advances the world and reports its ground truth).
+pub type SimHardware = Rig<SimI2c, SimSpi, SimBus>;
+
+impl Backend for SimBus {
+    fn kind(&self) -> HardwareKind {
+        HardwareKind::Sim
+    }
+
+    fn advance(&mut self, dt_s: f64) {
+        self.lock().advance(dt_s);
+    }
+
+    fn ground_truth(&self) -> Option<super::plant::GroundTruth> {
+        self.lock().ground_truth()
+    }
 }
 
 impl SimHardware {
@@ -33,43 +44,21 @@ impl SimHardware {
         prescale: u8,
     ) -> Result<Self, InitError> {
         let bus = SimBus::new(world);
-        let mut rig = Rig::new(bus.i2c(), bus.spi(), config, prescale)?;
+        let mut rig = Rig::on_buses(bus.i2c(), bus.spi(), config, prescale, bus.clone())?;
         rig.init()?;
-        Ok(SimHardware { rig, bus })
+        Ok(rig)
     }
 
     /// The bus handle: lock it to inspect the world, inject faults or read the I2C log.
     pub fn bus(&self) -> &SimBus {
-        &self.bus
+        self.backend()
     }
 
     pub fn inject(&self, fault: Fault) {
-        self.bus.lock().inject(fault);
+        self.bus().lock().inject(fault);
     }
 
     pub fn clear(&self, fault: Fault) {
-        self.bus.lock().clear(fault);
-    }
-}
-
-impl RobotHardware for SimHardware {
-    fn read_sensors(&mut self, dt_s: f64, out: &mut SensorReadings) -> ReadReport {
-        self.rig.read_sensors(dt_s, out)
-    }
-
-    fn write_servo_counts(&mut self, counts: &[u16; JOINT_COUNT]) -> Result<(), HwError> {
-        self.rig.write_servo_counts(counts)
-    }
-
-    fn relax(&mut self) -> Result<(), HwError> {
-        self.rig.relax()
-    }
-
-    fn kind(&self) -> HardwareKind {
-        HardwareKind::Sim
-    }
-
-    fn advance_simulation(&mut self, dt_s: f64) {
-        self.bus.lock().advance(dt_s);
+        self.bus().lock().clear(fault);
     }
 }

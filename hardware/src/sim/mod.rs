@@ -1,8 +1,11 @@
-//! The simulated bus (DESIGN.md section 6): user-space chips behind the embedded-hal 1.0 traits.
+//! The simulated bus (docs/hardware.md, section The simulated bus): user-space chips behind the
+//! embedded-hal 1.0 traits.
 //!
 //! A [`SimWorld`] holds register-level models of the PCA9685, the MPU-9150 with its AK8975, two
-//! ADS1115 and the EMS22A chain, plus a servo model per joint that turns the PCA9685's decoded
-//! pulses into joint angles, which the encoders then report. [`SimBus`] hands out [`SimI2c`] and
+//! ADS1115 and the EMS22A chain, plus a [`Plant`] that turns the PCA9685's decoded pulses into
+//! joint angles (and, for a physics plant, body motion), which the encoders and IMU then report:
+//! [`KinematicPlant`] (a servo model per joint, the default) or the rigid-body plant of the
+//! `stoch-physics` crate. [`SimBus`] hands out [`SimI2c`] and
 //! [`SimSpi`] handles on it; [`SimHardware`] runs the real drivers on them. Faults are injected with
 //! [`SimWorld::inject`]; [`Fault`] documents each one's reaction.
 
@@ -14,6 +17,7 @@ mod faults;
 mod hardware;
 mod imu;
 mod pca9685;
+mod plant;
 mod rng;
 mod servo;
 mod world;
@@ -25,6 +29,7 @@ pub use faults::Fault;
 pub use hardware::SimHardware;
 pub use imu::{AkModel, MpuModel, AK_MEASUREMENT_S};
 pub use pca9685::Pca9685Model;
+pub use plant::{BodyState, GroundTruth, KinematicPlant, Plant};
 pub use rng::NoiseRng;
-pub use servo::ServoModel;
+pub use servo::{switch_pressed_at, target_for_pulse_us, ServoModel};
 pub use world::SimWorld;

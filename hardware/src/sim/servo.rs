@@ -64,18 +64,18 @@ impl ServoModel {
 
     /// The joint angle this pulse commands, or `None` if the servo ignores it.
     pub fn target_for_pulse_us(&self, pulse_us: f64) -> Option<f64> {
-        if !VALID_PULSE_US.contains(&pulse_us) {
-            return None;
-        }
-        let servo_deg = (pulse_us - self.config.neutral_us) / self.config.us_per_deg;
-        let angle = self.config.offset_rad + self.config.direction.sign() * servo_deg.to_radians();
-        Some(self.within_range(angle))
+        target_for_pulse_us(&self.config, pulse_us)
     }
 
     /// Advances by `dt_s` under `pulse_us` (`None`: limp, the joint holds where it is).
     pub fn step(&mut self, dt_s: f64, pulse_us: Option<f64>) {
         let target = pulse_us.and_then(|p| self.target_for_pulse_us(p));
-        let (Some(target), None) = (target, self.stuck_at_rad) else {
+        self.step_toward(dt_s, target);
+    }
+
+    /// Advances by `dt_s` towards a decoded target (`None`: limp, the joint holds where it is).
+    pub fn step_toward(&mut self, dt_s: f64, target_rad: Option<f64>) {
+        let (Some(target), None) = (target_rad, self.stuck_at_rad) else {
             self.velocity_rad_s = 0.0;
             return;
         };
@@ -90,10 +90,26 @@ impl ServoModel {
 
     /// Whether this joint's limit switch is closed.
     pub fn switch_pressed(&self) -> bool {
-        match self.config.switch_side {
-            SwitchSide::Above => self.angle_rad >= self.config.switch_rad,
-            SwitchSide::Below => self.angle_rad <= self.config.switch_rad,
-        }
+        switch_pressed_at(&self.config, self.angle_rad)
+    }
+}
+
+/// The joint angle a pulse commands a servo of `config` to (clamped to its mechanical range), or
+/// `None` if the servo ignores the pulse. Shared by every plant: it is the servo's electronics.
+pub fn target_for_pulse_us(config: &SimServoConfig, pulse_us: f64) -> Option<f64> {
+    if !VALID_PULSE_US.contains(&pulse_us) {
+        return None;
+    }
+    let servo_deg = (pulse_us - config.neutral_us) / config.us_per_deg;
+    let angle = config.offset_rad + config.direction.sign() * servo_deg.to_radians();
+    Some(angle.max(config.min_rad).min(config.max_rad))
+}
+
+/// Whether the limit switch of a joint of `config` is closed at `angle_rad`.
+pub fn switch_pressed_at(config: &SimServoConfig, angle_rad: f64) -> bool {
+    match config.switch_side {
+        SwitchSide::Above => angle_rad >= config.switch_rad,
+        SwitchSide::Below => angle_rad <= config.switch_rad,
     }
 }
 

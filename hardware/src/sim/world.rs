@@ -9,9 +9,10 @@ use super::encoders::EncoderChainModel;
 use super::faults::{bit, BusFaults, Fault};
 use super::imu::{AkModel, MpuModel};
 use super::pca9685::Pca9685Model;
+use super::plant::{GroundTruth, KinematicPlant, Plant};
 use super::rng::NoiseRng;
-use super::servo::ServoModel;
-use crate::config::{HardwareConfig, SimImuConfig};
+use super::servo::{switch_pressed_at, target_for_pulse_us};
+use crate::config::{HardwareConfig, SimImuConfig, SimServoConfig};
 use crate::readings::JOINT_COUNT;
 
 /// Physics runs in steps of at most this much, whatever `advance` is given.
@@ -31,7 +32,14 @@ pub(crate) struct Addresses {
 pub struct SimWorld {
     time_s: f64,
     pub(crate) pca: Pca9685Model,
-    pub(crate) servos: [ServoModel; JOINT_COUNT],
+    /// Each servo's electronics (pulse decoding, range, limit-switch position).
+    servo_configs: [SimServoConfig; JOINT_COUNT],
+    /// What the servos move: the joints and, for a physics plant, the body.
+    plant: Box<dyn Plant>,
+    /// Targets decoded this substep (kept here so the substep does not allocate).
+    targets_rad: [Option<f64>; JOINT_COUNT],
+    /// The plant's specific force (body frame), when it simulates the body.
+    specific_force_body_m_s2: Option<Vector3<f64>>,
     pub(crate) encoders: EncoderChainModel,
     pub(crate) mpu: MpuModel,
     pub(crate) ak: AkModel,
@@ -47,17 +55,23 @@ pub struct SimWorld {
 }
 
 impl SimWorld {
-    /// A robot just powered up: chips at their reset values, servos limp at the initial pose.
+    /// A robot just powered up on the kinematic plant: chips at their reset values, servos limp
+    /// at the initial pose, a fixed body.
     pub fn new(config: &HardwareConfig) -> Self {
+        Self::with_plant(config, Box::new(KinematicPlant::new(&config.sim)))
+    }
+
+    /// A robot just powered up on `plant` (e.g. the rigid-body plant of `stoch-physics`).
+    pub fn with_plant(config: &HardwareConfig, plant: Box<dyn Plant>) -> Self {
         let sim = &config.sim;
-        let servos = core::array::from_fn(|joint| {
-            ServoModel::new(sim.servos[joint].clone(), sim.initial_joint_rad[joint])
-        });
         let [roll, pitch, yaw] = sim.imu.attitude_rad;
-        SimWorld {
+        let mut world = SimWorld {
             time_s: 0.0,
             pca: Pca9685Model::new(sim.oscillator_hz),
-            servos,
+            servo_configs: sim.servos.clone(),
+            plant,
+            targets_rad: [None; JOINT_COUNT],
+            specific_force_body_m_s2: None,
             encoders: EncoderChainModel::new(sim.encoder_offset_rad, sim.encoder_direction),
             mpu: MpuModel::new(),
             ak: AkModel::new(),
@@ -75,6 +89,18 @@ impl SimWorld {
             imu: sim.imu.clone(),
             switch_v: [sim.switch_released_v, sim.switch_pressed_v],
             rng: NoiseRng::new(sim.seed),
+        };
+        world.read_body();
+        world
+    }
+
+    /// Takes the attitude, rate and specific force from a plant that moves the body.
+    fn read_body(&mut self) {
+        if let Some(body) = self.plant.body() {
+            let [w, i, j, k] = body.attitude_wxyz;
+            self.attitude = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
+            self.body_rate_rad_s = Vector3::from(body.rate_body_rad_s);
+            self.specific_force_body_m_s2 = Some(Vector3::from(body.specific_force_body_m_s2));
         }
     }
 
@@ -97,11 +123,19 @@ impl SimWorld {
     }
 
     fn substep(&mut self, dt_s: f64) {
-        for (channel, servo) in self.servos.iter_mut().enumerate() {
-            servo.step(dt_s, self.pca.pulse_us(channel));
+        for (channel, target) in self.targets_rad.iter_mut().enumerate() {
+            *target = self
+                .pca
+                .pulse_us(channel)
+                .and_then(|pulse| target_for_pulse_us(&self.servo_configs[channel], pulse));
         }
-        let turn = UnitQuaternion::from_scaled_axis(self.body_rate_rad_s * dt_s);
-        self.attitude *= turn;
+        self.plant.step(dt_s, &self.targets_rad);
+        if self.plant.body().is_some() {
+            self.read_body();
+        } else {
+            let turn = UnitQuaternion::from_scaled_axis(self.body_rate_rad_s * dt_s);
+            self.attitude *= turn;
+        }
         for index in 0..2 {
             let inputs = core::array::from_fn(|input| self.switch_voltage(4 * index + input));
             self.adcs[index].advance(dt_s, inputs);
@@ -116,7 +150,9 @@ impl SimWorld {
     /// Latches accel, gyro and temperature (with bias and noise) into the MPU, if it is awake.
     pub(crate) fn sample_imu(&mut self) {
         let gravity = Vector3::new(0.0, 0.0, self.imu.gravity_mps2);
-        let specific_force = self.attitude.inverse_transform_vector(&gravity);
+        let specific_force = self
+            .specific_force_body_m_s2
+            .unwrap_or_else(|| self.attitude.inverse_transform_vector(&gravity));
         let accel_noise = self.rng.gaussian3(self.imu.accel_noise_mps2);
         let gyro_noise = self.rng.gaussian3(self.imu.gyro_noise_rad_s);
         let accel = core::array::from_fn(|i| {
@@ -138,34 +174,39 @@ impl SimWorld {
     }
 
     fn switch_voltage(&self, joint: usize) -> f64 {
-        let pressed = self.servos[joint].switch_pressed();
+        let pressed = switch_pressed_at(
+            &self.servo_configs[joint],
+            self.plant.joint_angle_rad(joint),
+        );
         self.switch_v[usize::from(pressed)]
     }
 
     /// The true joint angles.
     pub fn joint_angles_rad(&self) -> [f64; JOINT_COUNT] {
-        core::array::from_fn(|joint| self.servos[joint].angle_rad())
+        core::array::from_fn(|joint| self.plant.joint_angle_rad(joint))
     }
 
     /// A joint's current speed (0 for an unknown joint).
     pub fn joint_velocity_rad_s(&self, joint: usize) -> f64 {
-        self.servos
-            .get(joint)
-            .map_or(0.0, ServoModel::velocity_rad_s)
+        if joint < JOINT_COUNT {
+            self.plant.joint_velocity_rad_s(joint)
+        } else {
+            0.0
+        }
     }
 
     /// Moves a joint at once (test set-up); a stuck joint stays where it is.
     pub fn set_joint_angle_rad(&mut self, joint: usize, angle_rad: f64) {
-        if let Some(servo) = self.servos.get_mut(joint) {
-            servo.set_angle_rad(angle_rad);
+        if joint < JOINT_COUNT {
+            self.plant.set_joint_angle_rad(joint, angle_rad);
         }
     }
 
     /// Whether a joint's limit switch is closed right now.
     pub fn limit_pressed(&self, joint: usize) -> bool {
-        self.servos
+        self.servo_configs
             .get(joint)
-            .is_some_and(ServoModel::switch_pressed)
+            .is_some_and(|config| switch_pressed_at(config, self.plant.joint_angle_rad(joint)))
     }
 
     /// The pulse the PCA9685 currently sends on `channel`, in µs (by its true oscillator).
@@ -176,7 +217,7 @@ impl SimWorld {
     /// The joint angle the servo on `channel` is being commanded to, if it receives pulses.
     pub fn commanded_angle_rad(&self, channel: usize) -> Option<f64> {
         let pulse = self.pca.pulse_us(channel)?;
-        self.servos.get(channel)?.target_for_pulse_us(pulse)
+        target_for_pulse_us(self.servo_configs.get(channel)?, pulse)
     }
 
     pub fn pca(&self) -> &Pca9685Model {
@@ -190,7 +231,7 @@ impl SimWorld {
     /// The encoder count joint `joint` would report now.
     pub fn encoder_counts(&self, joint: usize) -> u16 {
         self.encoders
-            .counts_for(joint, self.servos[joint].angle_rad())
+            .counts_for(joint, self.plant.joint_angle_rad(joint))
     }
 
     /// Sets the body's attitude (roll, pitch, yaw in radians).
@@ -207,6 +248,11 @@ impl SimWorld {
     /// Spins the body at a constant body-frame rate (the gyro reports it).
     pub fn set_body_rate_rad_s(&mut self, rate_rad_s: [f64; 3]) {
         self.body_rate_rad_s = Vector3::from(rate_rad_s);
+    }
+
+    /// Ground truth of the body, when the plant simulates one (the physics plant).
+    pub fn ground_truth(&self) -> Option<GroundTruth> {
+        self.plant.ground_truth()
     }
 
     /// Injects a fault; see [`Fault`] for the reactions.
@@ -226,7 +272,7 @@ impl SimWorld {
         self.faults = BusFaults::default();
         self.encoders.parity_fault = [false; JOINT_COUNT];
         self.encoders.status_override = [None; JOINT_COUNT];
-        self.servos.iter_mut().for_each(|s| s.set_stuck(None));
+        (0..JOINT_COUNT).for_each(|joint| self.plant.set_stuck(joint, None));
     }
 
     fn set_fault(&mut self, fault: Fault, on: bool) {
@@ -249,7 +295,7 @@ impl SimWorld {
                 self.encoders.status_override[joint] = on.then_some(status_bits);
             }
             Fault::StuckJoint { joint, angle_rad } if joint < JOINT_COUNT => {
-                self.servos[joint].set_stuck(on.then_some(angle_rad));
+                self.plant.set_stuck(joint, on.then_some(angle_rad));
             }
             _ => tracing::warn!(?fault, "fault names a joint that does not exist; ignored"),
         }

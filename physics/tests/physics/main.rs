@@ -1,0 +1,48 @@
+//! The physics plant through the real controller, loop, drivers and simulated bus
+//! (`stoch_robot::sim_report::SimRun`): standing, relaxing, walking, turning, determinism.
+
+mod stand;
+mod walk;
+
+use stoch_protocol::status::RobotMode;
+use stoch_protocol::{Gait, Mode, Setpoints};
+use stoch_robot::config::RobotConfig;
+use stoch_robot::sim_report::{SimRun, TickSample};
+
+pub fn run() -> SimRun {
+    SimRun::new(&RobotConfig::default()).expect("the physics robot starts")
+}
+
+/// Stands up and waits `settle_s`.
+pub fn standing(settle_s: f64) -> SimRun {
+    let mut sim = run();
+    sim.mode(Mode::Stand);
+    assert!(sim.run_for(1.0, |_| {}));
+    assert_eq!(sim.robot_mode(), RobotMode::Stand);
+    assert!(sim.run_for(settle_s, |_| {}));
+    sim
+}
+
+/// Walks `gait` at `frequency_hz`, `amplitude`, `turn` for `seconds` after 2 s of settling;
+/// returns the samples of the measured part.
+pub fn walk(
+    gait: Gait,
+    frequency_hz: f64,
+    amplitude: f64,
+    turn: f64,
+    seconds: f64,
+) -> Vec<TickSample> {
+    let mut sim = run();
+    sim.setpoints(Setpoints {
+        gait,
+        frequency_hz,
+        amplitude,
+        turn,
+        ..Setpoints::default()
+    });
+    assert!(sim.start_walking(), "walk mode reached");
+    assert!(sim.run_for(2.0, |_| {}));
+    let mut samples = Vec::new();
+    assert!(sim.run_for(seconds, |s| samples.push(*s)));
+    samples
+}
