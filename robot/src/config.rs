@@ -80,9 +80,7 @@ impl RobotConfig {
 
     /// Reads and validates a configuration file; the error names the file and the key.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            anyhow::anyhow!("cannot read the configuration file {}: {e}", path.display())
-        })?;
+        let text = read_limited(path, MAX_CONFIG_BYTES)?;
         Self::from_toml(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
     }
 
@@ -109,10 +107,7 @@ impl RobotConfig {
             ));
         }
         if let Err(e) = self.setpoints.validate() {
-            return Err(ConfigError {
-                key: format!("setpoints.{}", e.key().trim_start_matches("cmd/")),
-                message: e.to_string(),
-            });
+            return Err(setpoint_error(&e));
         }
         self.control.validate("control.")?;
         self.safety
@@ -123,5 +118,48 @@ impl RobotConfig {
         })?;
         self.calibration.validate()?;
         self.zenoh.validate()
+    }
+}
+
+/// A configuration file is a few KB; anything past this is not one (e.g. `/dev/zero`).
+pub const MAX_CONFIG_BYTES: u64 = 1024 * 1024;
+
+/// Reads a text file of at most `limit` bytes, without reading more than that.
+pub fn read_limited(path: &Path, limit: u64) -> anyhow::Result<String> {
+    use std::io::Read;
+    let cannot = |e: &dyn std::fmt::Display| {
+        anyhow::anyhow!("cannot read the configuration file {}: {e}", path.display())
+    };
+    let file = std::fs::File::open(path).map_err(|e| cannot(&e))?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| cannot(&e))?;
+    if bytes.len() as u64 > limit {
+        anyhow::bail!(
+            "the configuration file {} is larger than {} KiB; is it the right file?",
+            path.display(),
+            limit / 1024
+        );
+    }
+    String::from_utf8(bytes).map_err(|_| cannot(&"it is not UTF-8 text"))
+}
+
+/// A `[setpoints]` error named by its configuration key (`setpoints.frequency_hz`), not by
+/// the wire key of the matching command.
+fn setpoint_error(e: &stoch_protocol::CommandError) -> ConfigError {
+    use stoch_protocol::CommandError;
+    let field = match e {
+        CommandError::OutOfRange { kind, .. }
+        | CommandError::NotFinite { kind, .. }
+        | CommandError::Payload { kind, .. }
+        | CommandError::UnknownName { kind, .. } => Setpoints::field_name(*kind),
+        _ => "setpoints",
+    };
+    let text = e.to_string();
+    let prefix = format!("{}: ", e.key());
+    ConfigError {
+        key: format!("setpoints.{field}"),
+        message: text.strip_prefix(&prefix).unwrap_or(&text).to_string(),
     }
 }

@@ -7,12 +7,14 @@
 //! - [`node`]: Zenoh (commands in, telemetry out, info, liveliness);
 //! - [`launch`]: puts them together; [`plan`]: the offline planner; [`config`]: the file.
 
-pub mod bench;
 pub mod calibrate;
 pub mod config;
 pub mod core;
+pub mod describe;
 pub mod launch;
 pub mod node;
 pub mod plan;
+pub mod recorder;
 pub mod runtime;
 pub mod safety;
+pub mod sim_report;

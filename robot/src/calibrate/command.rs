@@ -7,11 +7,12 @@ use crate::core::Controller;
 use crate::launch::open_configured_hardware;
 use crate::runtime::clock::{Clock, ManualClock, MonotonicClock};
 use std::path::{Path, PathBuf};
-use stoch_hardware::{HardwareKind, JOINT_NAMES};
+use stoch_hardware::HardwareKind;
+use stoch_protocol::Joint;
 
 fn show(progress: Progress) {
     let line = |joint: usize, what: String| {
-        eprintln!("[{}/8] {:<8} {what}", joint + 1, JOINT_NAMES[joint])
+        eprintln!("[{}/8] {:<8} {what}", joint + 1, Joint::label_of(joint))
     };
     match progress {
         Progress::Standing => {

@@ -16,8 +16,6 @@ pub use procedure::{calibrate, CalibrationError, CalibrationResult, Progress};
 pub use settings::CalibrationSettings;
 pub use write::update_config_file;
 
-use stoch_hardware::JOINT_NAMES;
-
 /// The `[hardware.encoders]` section with the offsets found, as TOML to merge into the config.
 pub fn calibration_toml(result: &CalibrationResult, directions: &[i8; 8]) -> String {
     let list = |values: Vec<String>| values.join(", ");
@@ -32,7 +30,7 @@ pub fn calibration_toml(result: &CalibrationResult, directions: &[i8; 8]) -> Str
     let mut text =
         String::from("# Encoder offsets found by `stoch-robot calibrate` at the limit switches.\n");
     text.push_str("# Joints: ");
-    text.push_str(&JOINT_NAMES.join(", "));
+    text.push_str(&stoch_protocol::Joint::ALL.map(|j| j.label()).join(", "));
     text.push_str(&format!(
         "\n[hardware.encoders]\noffset_rad = [{offsets}]\ndirection = [{dirs}]\n"
     ));

@@ -5,7 +5,8 @@ use crate::core::geometry::wrap_to_pi;
 use crate::core::params::ControlParams;
 use crate::runtime::clock::Clock;
 use stoch_hardware::drivers::encoders::counts_to_rad;
-use stoch_hardware::{HwError, RobotHardware, SensorReadings, JOINT_COUNT, JOINT_NAMES};
+use stoch_hardware::{HwError, RobotHardware, SensorReadings, JOINT_COUNT};
+use stoch_protocol::Joint;
 
 /// What the procedure is doing, for progress display.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,9 +28,9 @@ pub struct CalibrationResult {
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CalibrationError {
-    #[error("joint {joint} ({}): its limit switch did not close within {travelled_deg:.1}° of travel; check the switch wiring and `calibration.switch_joint_deg[{joint}]`", JOINT_NAMES[*joint])]
+    #[error("joint {joint} ({}): its limit switch did not close within {travelled_deg:.1}° of travel; check the switch wiring and `calibration.switch_joint_deg[{joint}]`", Joint::label_of(*joint))]
     SwitchNotFound { joint: usize, travelled_deg: f64 },
-    #[error("joint {joint} ({}): the encoder gave no valid reading at the switch; check the encoder chain", JOINT_NAMES[*joint])]
+    #[error("joint {joint} ({}): the encoder gave no valid reading at the switch; check the encoder chain", Joint::label_of(*joint))]
     EncoderInvalid { joint: usize },
     #[error("the servo board failed: {0}")]
     Hardware(#[from] HwError),

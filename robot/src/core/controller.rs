@@ -1,4 +1,4 @@
-//! The controller: one call per tick turns setpoints into joint targets (DESIGN.md 4).
+//! The controller: one call per tick turns setpoints into joint targets (docs/control-law.md).
 //!
 //! Order each tick: sanitise the setpoints, retarget the CPG on a gait change, advance the CPG
 //! and the turning filter, ask the speed envelope for the stride factor, then per leg: the path
@@ -23,7 +23,7 @@ use stoch_protocol::Setpoints;
 pub const MAX_DT_S: f64 = 0.1;
 
 /// exp(−a dt) of every filter, cached for the last dt so a fixed-rate loop computes them once.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Decays {
     dt_s: f64,
     cpg: CpgDecays,
@@ -36,10 +36,24 @@ impl Decays {
         Decays {
             dt_s,
             cpg: CpgDecays::new(&params.cpg, dt_s),
-            foot: (-params.foot_filter_gain_per_s * dt_s).exp(),
-            turn: (-params.turn_gain_per_s * dt_s).exp(),
+            foot: libm::exp(-params.foot_filter_gain_per_s * dt_s),
+            turn: libm::exp(-params.turn_gain_per_s * dt_s),
         }
     }
+}
+
+/// The controller's tick-to-tick state without its parameters: `Copy`, so the loop can take it
+/// without allocating, and serialisable, so a recording can start from it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ControllerState {
+    setpoints: Setpoints,
+    cpg: Cpg,
+    turn: TurnFilter,
+    feet: [FootFilter; LEG_COUNT],
+    commanded: [LegJoints; LEG_COUNT],
+    feedback: [FootPosition; LEG_COUNT],
+    decays: Decays,
+    out: TickOutput,
 }
 
 /// The walking controller.
@@ -85,6 +99,32 @@ impl Controller {
     /// The last tick's output.
     pub fn output(&self) -> &TickOutput {
         &self.out
+    }
+
+    /// Everything that changes from tick to tick, for the flight recorder's keyframes.
+    pub fn state(&self) -> ControllerState {
+        ControllerState {
+            setpoints: self.setpoints,
+            cpg: self.cpg,
+            turn: self.turn,
+            feet: self.feet,
+            commanded: self.commanded,
+            feedback: self.feedback,
+            decays: self.decays,
+            out: self.out,
+        }
+    }
+
+    /// Puts back a state taken by [`Controller::state`] (the parameters stay this controller's).
+    pub fn restore(&mut self, state: &ControllerState) {
+        self.setpoints = state.setpoints;
+        self.cpg = state.cpg;
+        self.turn = state.turn;
+        self.feet = state.feet;
+        self.commanded = state.commanded;
+        self.feedback = state.feedback;
+        self.decays = state.decays;
+        self.out = state.out;
     }
 
     /// Restarts at tick 0 already walking `setpoints` in steady state: phases locked, ω at the
@@ -231,8 +271,6 @@ impl Controller {
             let ik = p.kinematics.inverse(filtered);
             let limited = p.limits.apply(ik.joints, self.commanded[leg], dt_s);
             self.commanded[leg] = limited.joints;
-            let hip_us = p.servos[2 * leg].pulse_us(limited.joints.hip_rad);
-            let knee_us = p.servos[2 * leg + 1].pulse_us(limited.joints.knee_rad);
             self.out.legs[leg] = LegOutput {
                 phase_rad: phases[leg],
                 offset_rad: offsets[leg],
@@ -242,8 +280,8 @@ impl Controller {
                 commanded_foot: p.kinematics.forward(limited.joints),
                 target: ik.joints,
                 commanded: limited.joints,
-                pulse_us: [hip_us, knee_us],
-                counts: [p.pwm.counts(hip_us), p.pwm.counts(knee_us)],
+                pulse_us: [0.0; 2],
+                counts: [0; 2],
                 flags: LegFlags {
                     reach_clamped: ik.reach_clamped,
                     speed_scaled: limit.scaled,
@@ -251,6 +289,12 @@ impl Controller {
                     rate_limited: limited.rate_limited,
                 },
             };
+        }
+        // The one joint-to-servo map; the loop writes exactly these counts while walking.
+        let frame = p.servo_frame(&self.commanded);
+        for (leg, out) in self.out.legs.iter_mut().enumerate() {
+            out.pulse_us = [frame.pulses_us[2 * leg], frame.pulses_us[2 * leg + 1]];
+            out.counts = [frame.counts[2 * leg], frame.counts[2 * leg + 1]];
         }
         self.out.setpoints = self.setpoints;
         self.out.omega_rad_s = self.cpg.omega_rad_s();

@@ -1,4 +1,5 @@
-//! The central pattern generator of DESIGN.md 4.1: four coupled phase oscillators.
+//! The central pattern generator: four coupled phase oscillators (docs/control-law.md, section
+//! CPG).
 //!
 //! φ̇_i = ω + Σ_{j≠i} K sin(φ_j − φ_i − (Φ_j − Φ_i)) with K > 0 (the Kuramoto/Ijspeert
 //! convention; the paper's form converges to the negated offsets). At steady state
@@ -21,7 +22,7 @@ pub struct CpgGains {
 }
 
 /// Oscillator state: ω, the phases φ_i in [0, 2π), and the filtered offsets Φ_i.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cpg {
     omega_rad_s: f64,
     phase_rad: [f64; LEG_COUNT],
@@ -113,7 +114,7 @@ impl Cpg {
                 if j != i {
                     let wanted = self.offset_rad[j] - self.offset_rad[i];
                     *rate += gains.coupling_k_per_s
-                        * (self.phase_rad[j] - self.phase_rad[i] - wanted).sin();
+                        * libm::sin(self.phase_rad[j] - self.phase_rad[i] - wanted);
                 }
             }
         }
@@ -134,7 +135,7 @@ impl Cpg {
 }
 
 /// exp(−a dt) for the CPG's two filters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CpgDecays {
     pub omega: f64,
     pub offset: f64,
@@ -143,8 +144,8 @@ pub struct CpgDecays {
 impl CpgDecays {
     pub fn new(gains: &CpgGains, dt_s: f64) -> Self {
         CpgDecays {
-            omega: (-gains.omega_gain_per_s * dt_s).exp(),
-            offset: (-gains.offset_gain_per_s * dt_s).exp(),
+            omega: libm::exp(-gains.omega_gain_per_s * dt_s),
+            offset: libm::exp(-gains.offset_gain_per_s * dt_s),
         }
     }
 }
@@ -174,7 +175,7 @@ mod tests {
         for _ in 0..50 {
             cpg.step(10.0, dt, &gains, &decays);
         }
-        let expected = 10.0 * (1.0 - (-1.25f64).exp());
+        let expected = 10.0 * (1.0 - libm::exp(-1.25));
         assert!((cpg.omega_rad_s() - expected).abs() < 1e-12);
     }
 }

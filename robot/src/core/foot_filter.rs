@@ -1,4 +1,5 @@
-//! The modified low-pass filter of DESIGN.md 4.3: Ẋ = φ̇ X_d′(φ) + a_X (X_d − X) + Δ.
+//! The modified low-pass filter (docs/control-law.md, section Modified low-pass filter):
+//! Ẋ = φ̇ X_d′(φ) + a_X (X_d − X) + Δ.
 //!
 //! Explicit Euler on this equation leaves a steady lag whenever the phase moves, so we update
 //! the tracking error exactly instead: with e = X − X_d(φ_old), the solution over one tick with
@@ -8,7 +9,7 @@
 
 use super::geometry::FootPosition;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FootFilter {
     position: FootPosition,
 }

@@ -1,13 +1,36 @@
-//! The gait table (DESIGN.md 4.5): phase offsets and per-leg path weights for each gait.
+//! The gait table (docs/control-law.md, section Gait table): phase offsets and per-leg path weights
+//! for each gait.
 
 use super::geometry::LEG_COUNT;
 use super::trajectory::PathWeights;
 use stoch_protocol::Gait;
 
-/// The default trot path, fitted to Stoch's recorded trot for 0.12 + 0.12 m links at 0.20 m.
+/// The default trot path. x is fitted to Stoch's recorded trot for 0.12 + 0.12 m links (0.138 m
+/// stance sweep). y is re-fitted (least squares over the same basis) to a flat stance: the
+/// recorded y dips 1.5 cm in the first 45° of stance and rises 1.9 cm after it, which on the
+/// simulated robot throws the trunk up at twice the stride frequency, so the stance feet carry
+/// almost no load mid-stance, exactly when they sweep fastest, and slip (trot 0.27 m/s at
+/// 2.5 Hz instead of 0.6). The flat stance (within 5 mm over the first 58 % of the cycle, where
+/// x sweeps back) lifts the foot 2.7 cm in swing (SIMULATION.md, section Trot).
 pub const DEFAULT_WEIGHTS: PathWeights = PathWeights {
     x: [0.0000, 0.0638, 0.0173, 0.0045, -0.0075, 0.0015],
+    y: [-0.20342, 0.00231, -0.0108, -0.00572, -0.00242, 0.00156],
+};
+
+/// Stoch's trot path as recorded (x and y), before the flat-stance fit of [`DEFAULT_WEIGHTS`].
+pub const RECORDED_TROT_WEIGHTS: PathWeights = PathWeights {
+    x: [0.0000, 0.0638, 0.0173, 0.0045, -0.0075, 0.0015],
     y: [-0.2000, -0.0020, -0.0149, -0.0013, -0.0046, -0.0029],
+};
+
+/// The high-duty path of `bound`, `gallop` and `pronk`: stance 75 % of the cycle (flat within
+/// 1.1 cm), a 0.069 m sweep and a 1.9 cm lift. With the trot's 58 % stance a fore or hind pair
+/// (or all four feet) is in the air for 42 % of the cycle with the centre of mass 0.125 m
+/// from the support line, and the trunk tips over within 2 s; with 75 % every pair overlaps
+/// the other for a quarter of the cycle (SIMULATION.md, section Bound, gallop and pronk).
+pub const HIGH_DUTY_WEIGHTS: PathWeights = PathWeights {
+    x: [0.0, 0.02247, 0.02095, 0.0111, -0.00091, -0.00322],
+    y: [-0.20678, 0.00443, -0.004, 0.00051, -0.0047, -0.00253],
 };
 
 /// The high-step, short-stride path of `modified-trot-1`.
@@ -33,6 +56,7 @@ pub fn default_offsets_cycles(gait: Gait) -> [f64; LEG_COUNT] {
 pub fn default_weights(gait: Gait) -> PathWeights {
     match gait {
         Gait::ModifiedTrot1 => HIGH_STEP_WEIGHTS,
+        Gait::Bound | Gait::Gallop | Gait::Pronk => HIGH_DUTY_WEIGHTS,
         _ => DEFAULT_WEIGHTS,
     }
 }

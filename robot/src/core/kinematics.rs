@@ -1,4 +1,5 @@
-//! Inverse and forward kinematics of one leg (DESIGN.md section 4.4, corrected).
+//! Inverse and forward kinematics of one leg, with the corrections to the paper's IK
+//! (docs/control-law.md, section IK and FK).
 //!
 //! The co-axial five-bar leg acts as a serial two-link chain because the knee servo drives the
 //! shank's absolute angle. We always use the knee-back branch (Φ ≥ 0) and never switch branch:
@@ -38,8 +39,10 @@ impl LegKinematics {
     /// Forward kinematics: x = l1 sin q_h + l2 sin q_s, y = −l1 cos q_h − l2 cos q_s.
     pub fn forward(&self, joints: LegJoints) -> FootPosition {
         FootPosition {
-            x_m: self.thigh_m * joints.hip_rad.sin() + self.shank_m * joints.knee_rad.sin(),
-            y_m: -self.thigh_m * joints.hip_rad.cos() - self.shank_m * joints.knee_rad.cos(),
+            x_m: self.thigh_m * libm::sin(joints.hip_rad)
+                + self.shank_m * libm::sin(joints.knee_rad),
+            y_m: -self.thigh_m * libm::cos(joints.hip_rad)
+                - self.shank_m * libm::cos(joints.knee_rad),
         }
     }
 
@@ -49,9 +52,9 @@ impl LegKinematics {
         let (l1, l2) = (self.thigh_m, self.shank_m);
         let r_sq = foot.x_m * foot.x_m + foot.y_m * foot.y_m;
         let cos_flexion = ((r_sq - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
-        let flexion = cos_flexion.acos();
-        let theta = foot.x_m.atan2(-foot.y_m);
-        let beta = (l2 * flexion.sin()).atan2(l1 + l2 * flexion.cos());
+        let flexion = libm::acos(cos_flexion);
+        let theta = libm::atan2(foot.x_m, -foot.y_m);
+        let beta = libm::atan2(l2 * libm::sin(flexion), l1 + l2 * libm::cos(flexion));
         let hip_rad = theta - beta;
         IkSolution {
             joints: LegJoints {
@@ -70,7 +73,7 @@ impl LegKinematics {
         if !(target.x_m.is_finite() && target.y_m.is_finite()) {
             return (FootPosition::new(0.0, -0.5 * (r_min + r_max)), true);
         }
-        let r = target.x_m.hypot(target.y_m);
+        let r = libm::hypot(target.x_m, target.y_m);
         if r < 1e-9 {
             return (FootPosition::new(0.0, -r_min.max(1e-9)), true);
         }

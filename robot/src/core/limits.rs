@@ -1,4 +1,5 @@
-//! Joint limits and the servo speed limit, applied to every commanded joint (DESIGN.md 4.4, 5).
+//! Joint limits and the servo speed limit, applied to every commanded joint
+//! (docs/control-law.md, section Joint limits; docs/safety.md).
 //!
 //! Order matters: the IK target is clamped into the joint box, a box-clamped target that would
 //! cross onto the other IK branch is folded back onto the branch boundary, and then each joint

@@ -1,8 +1,13 @@
-//! The pure control core (DESIGN.md section 4): no clock, no I/O, no threads.
+//! The pure control core (docs/control-law.md): no clock, no I/O, no threads.
 //!
 //! Everything here is plain data and functions of (setpoints, time step). The loop, the
 //! hardware and the network live elsewhere and feed this through [`Controller::step`].
 //! Nothing in the per-tick path allocates, so the same code runs in the real-time loop.
+//!
+//! Transcendental functions (sin, cos, exp, acos, atan2, hypot) come from the `libm` crate, not
+//! from `f64`'s methods: those call the platform's C library, whose last bits differ between
+//! architectures and glibc versions, and a flight recording made on the Pi must replay bit for
+//! bit on a laptop (docs/recorder.md).
 
 pub mod config;
 pub mod controller;

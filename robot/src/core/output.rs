@@ -4,7 +4,7 @@ use super::geometry::{FootPosition, LegJoints, JOINT_COUNT, LEG_COUNT};
 use stoch_protocol::Setpoints;
 
 /// Which limits acted on a leg this tick.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LegFlags {
     /// The filtered foot target was outside the reachable annulus and was projected onto it.
     pub reach_clamped: bool,
@@ -17,7 +17,7 @@ pub struct LegFlags {
 }
 
 /// One leg's tick.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LegOutput {
     /// φ_i in [0, 2π); 0 at touchdown.
     pub phase_rad: f64,
@@ -43,7 +43,7 @@ pub struct LegOutput {
 }
 
 /// One tick of the whole controller.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TickOutput {
     pub tick: u64,
     /// Controller time since start, s (the sum of the time steps).

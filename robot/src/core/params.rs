@@ -4,7 +4,7 @@
 use super::config::{ConfigError, ControlConfig, GaitConfig};
 use super::cpg::CpgGains;
 use super::gait::{GaitParams, GaitTable};
-use super::geometry::{FootPosition, LegJoints, LEG_COUNT};
+use super::geometry::{FootPosition, LegJoints, JOINT_COUNT, LEG_COUNT};
 use super::kinematics::LegKinematics;
 use super::limits::{JointLimits, JointRange};
 use super::servo::{PwmTiming, ServoMap};
@@ -83,11 +83,29 @@ impl ControlParams {
     }
 }
 
+/// What is written to the servo board in one tick: pulse widths and PCA9685 OFF counts in
+/// channel order, computed once from the commanded joints and used for the write and telemetry.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ServoFrame {
+    pub pulses_us: [f64; JOINT_COUNT],
+    pub counts: [u16; JOINT_COUNT],
+}
+
 impl ControlParams {
     /// The PCA9685 OFF count that puts servo `channel` (0 FL hip … 7 HR knee) at `joint_rad`:
     /// the servo's pulse map, then the calibrated PWM timing.
     pub fn servo_counts(&self, channel: usize, joint_rad: f64) -> u16 {
         self.pwm.counts(self.servos[channel].pulse_us(joint_rad))
+    }
+
+    /// The one joint-to-servo map: pulses and counts of a whole pose.
+    pub fn servo_frame(&self, pose: &[LegJoints; LEG_COUNT]) -> ServoFrame {
+        let pulses_us: [f64; JOINT_COUNT] =
+            std::array::from_fn(|j| self.servos[j].pulse_us(pose[j / 2].as_array()[j % 2]));
+        ServoFrame {
+            pulses_us,
+            counts: pulses_us.map(|us| self.pwm.counts(us)),
+        }
     }
 }
 

@@ -1,4 +1,5 @@
-//! Joint angle → servo pulse width → PCA9685 counts (DESIGN.md 4.4 and 6).
+//! Joint angle → servo pulse width → PCA9685 counts (docs/control-law.md, section Servo map;
+//! docs/hardware.md).
 //!
 //! Each servo has its own linear map (neutral pulse, direction, µs per degree) because horns
 //! are mounted by hand and right-side servos are mirrored. The PCA9685's oscillator varies by

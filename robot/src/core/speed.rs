@@ -1,10 +1,11 @@
-//! The servo-speed envelope: how fast each gait's path drives the joints (DESIGN.md 4.4).
+//! The servo-speed envelope: how fast each gait's path drives the joints
+//! (docs/control-law.md, section Servo speed scaling).
 //!
-//! Servo speed is the binding limit (461°/s): the default trot needs about 466°/s at 2.5 Hz.
+//! Servo speed is the binding limit (461°/s): the default trot needs about 500°/s at 2.5 Hz.
 //! Joint speed along a path is ω · |dq/dφ|, so at start-up we tabulate the peak |dq/dφ| of every
 //! gait over a grid of heights and stride scales. In the tick a table look-up gives the
 //! frequency f_max at which the current path would reach the limit, and above it the stride is
-//! scaled by f_max / f, as the design asks. The rate clamp in `limits` stays as the last line.
+//! scaled by f_max / f. The rate clamp in `limits` stays as the last line.
 
 use super::gait::GaitTable;
 use super::geometry::{LegJoints, LEG_COUNT};

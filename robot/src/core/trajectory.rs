@@ -1,4 +1,5 @@
-//! Periodic foot trajectories: the six-term kinematic motion primitive basis (DESIGN.md 4.2).
+//! Periodic foot trajectories: the six-term kinematic motion primitive basis
+//! (docs/control-law.md, section Foot trajectories).
 //!
 //! The basis is trigonometric, so every path is periodic and C¹ (indeed C^∞) across the wrap
 //! at φ = 2π; a polynomial basis would make the foot jump once per cycle.
@@ -13,17 +14,17 @@ pub type BasisWeights = [f64; BASIS_LEN];
 
 /// The basis functions at phase φ (φ = 0 at touchdown).
 pub fn basis(phase_rad: f64) -> [f64; BASIS_LEN] {
-    let (s1, c1) = phase_rad.sin_cos();
-    let (s2, c2) = (2.0 * phase_rad).sin_cos();
-    let s3 = (3.0 * phase_rad).sin();
+    let (s1, c1) = libm::sincos(phase_rad);
+    let (s2, c2) = libm::sincos(2.0 * phase_rad);
+    let s3 = libm::sin(3.0 * phase_rad);
     [1.0, c1, s1, c2, s2, s3]
 }
 
 /// The analytic derivative of [`basis`] with respect to φ.
 pub fn basis_derivative(phase_rad: f64) -> [f64; BASIS_LEN] {
-    let (s1, c1) = phase_rad.sin_cos();
-    let (s2, c2) = (2.0 * phase_rad).sin_cos();
-    let c3 = (3.0 * phase_rad).cos();
+    let (s1, c1) = libm::sincos(phase_rad);
+    let (s2, c2) = libm::sincos(2.0 * phase_rad);
+    let c3 = libm::cos(3.0 * phase_rad);
     [0.0, -s1, c1, -2.0 * s2, 2.0 * c2, 3.0 * c3]
 }
 

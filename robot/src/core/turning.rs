@@ -1,4 +1,5 @@
-//! Abduction-free turning (DESIGN.md 4.6): each leg's stride is scaled by a filtered α_t.
+//! Abduction-free turning (docs/control-law.md, section Turning): each leg's stride is scaled by a
+//! filtered α_t.
 
 use super::geometry::{Leg, LEG_COUNT};
 
@@ -30,7 +31,7 @@ pub fn desired_alpha(turn: f64, inner_side_backward: bool) -> [f64; LEG_COUNT] {
 }
 
 /// The first-order filter α̇_t = a_t (α_t,d − α_t), integrated exactly.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TurnFilter {
     alpha: [f64; LEG_COUNT],
 }

@@ -3,7 +3,9 @@
 use crate::runtime::control_loop::StampedEvent;
 use crate::safety::events::RefusalReason;
 use crate::safety::{FaultCode, LoopEvent, ModeReason};
-use stoch_protocol::status::{Event, EventKind, Fault, Watchdog};
+use stoch_protocol::status::{
+    Event, EventDetail, EventKind, Fault, ModeCause, RejectReason, Watchdog,
+};
 use stoch_protocol::telemetry::Joint;
 
 /// The protocol's name for a fault.
@@ -49,61 +51,90 @@ fn refusal_text(why: RefusalReason) -> &'static str {
         RefusalReason::NoMeasuredPose => "no valid encoder reading to start from",
         RefusalReason::NothingToReset => "reset only clears an e-stop, and none is latched",
         RefusalReason::Faulted => "a stuck joint is reported; clear the fault first",
+        RefusalReason::ShuttingDown => {
+            "the robot is shutting down (sitting, then relaxing); only estop is still honoured"
+        }
     }
 }
 
 fn watchdog_text(state: Watchdog) -> &'static str {
     match state {
-        Watchdog::Ok => "operator heartbeats are arriving",
+        Watchdog::Ok => "the heartbeats of the operator in control are arriving",
         Watchdog::NoOperator => "no operator yet",
-        Watchdog::OperatorLostStand => "operator lost: stopping and standing",
+        Watchdog::OperatorLostStand => "operator lost: stopping and standing, and control is free",
         Watchdog::OperatorLostSit => "operator still lost: sitting down",
     }
 }
 
-/// The protocol event for a loop event.
+fn cause_of(reason: ModeReason) -> ModeCause {
+    match reason {
+        ModeReason::Request => ModeCause::Request,
+        ModeReason::Sequence => ModeCause::Sequence,
+        ModeReason::Watchdog => ModeCause::Watchdog,
+        ModeReason::Fault => ModeCause::Fault,
+        ModeReason::Shutdown => ModeCause::Shutdown,
+    }
+}
+
+fn refusal_reason(why: RefusalReason) -> RejectReason {
+    match why {
+        RefusalReason::EstopLatched => RejectReason::EstopLatched,
+        RefusalReason::NoLiveOperator => RejectReason::NoLiveOperator,
+        RefusalReason::NoMeasuredPose => RejectReason::NoMeasuredPose,
+        RefusalReason::NothingToReset => RejectReason::NothingToReset,
+        RefusalReason::Faulted => RejectReason::Faulted,
+        RefusalReason::ShuttingDown => RejectReason::ShuttingDown,
+    }
+}
+
+/// The protocol event for a loop event: the sentence, and the same facts as fields.
 pub fn to_event(stamped: &StampedEvent) -> Event {
     let (tick, stamp) = (stamped.tick, stamped.stamp_ns);
+    let event =
+        |kind, message: String, detail| Event::with_detail(tick, stamp, kind, message, detail);
     match stamped.event {
-        LoopEvent::ModeChanged { from, to, reason } => Event::new(
-            tick,
-            stamp,
+        LoopEvent::ModeChanged { from, to, reason } => event(
             EventKind::Mode,
             format!("mode {from} → {to} ({})", reason_text(reason)),
+            EventDetail::Mode {
+                from,
+                to,
+                cause: cause_of(reason),
+            },
         ),
         LoopEvent::RequestRefused {
             requested,
             mode,
             why,
-        } => Event {
-            key: Some("cmd/mode".into()),
-            ..Event::new(
-                tick,
-                stamp,
-                EventKind::Rejected,
-                format!(
-                    "cmd/mode: {requested} refused in mode {mode}: {}",
-                    refusal_text(why)
-                ),
-            )
-        },
-        LoopEvent::FaultRaised(code) => Event::new(
+        } => Event::rejection(
             tick,
             stamp,
+            "cmd/mode",
+            refusal_reason(why),
+            (None, None),
+            format!(
+                "cmd/mode: {requested} refused in mode {mode}: {}",
+                refusal_text(why)
+            ),
+        ),
+        LoopEvent::FaultRaised(code) => event(
             EventKind::Fault,
             format!("fault {}: {}", fault_of(code), fault_sentence(code)),
+            EventDetail::Fault {
+                fault: fault_of(code),
+            },
         ),
-        LoopEvent::FaultCleared(code) => Event::new(
-            tick,
-            stamp,
+        LoopEvent::FaultCleared(code) => event(
             EventKind::FaultCleared,
             format!("fault {} cleared", fault_of(code)),
+            EventDetail::Fault {
+                fault: fault_of(code),
+            },
         ),
-        LoopEvent::Watchdog { to, .. } => Event::new(
-            tick,
-            stamp,
+        LoopEvent::Watchdog { from, to } => event(
             EventKind::Watchdog,
             format!("watchdog {}: {}", to.name(), watchdog_text(to)),
+            EventDetail::Watchdog { from, to },
         ),
     }
 }

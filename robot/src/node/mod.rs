@@ -1,4 +1,5 @@
-//! The Zenoh node: everything the robot says and hears on the network (DESIGN.md section 3).
+//! The Zenoh node: everything the robot says and hears on the network (protocol/PROTOCOL.md;
+//! threads and channels in docs/architecture.md).
 //!
 //! - commands on `cmd/**` are decoded by their encoding, validated, merged into the desired
 //!   state and handed to the loop through the mailbox; every rejection becomes an event;
@@ -8,11 +9,13 @@
 //!
 //! None of this runs on the control thread.
 
+pub mod authority;
 pub mod commands;
 pub mod events;
 pub mod operators;
 pub mod publisher;
 pub mod queryable;
+pub mod rejections;
 pub mod settings;
 
 pub use settings::{ZenohMode, ZenohSettings};
@@ -54,7 +57,7 @@ impl RobotNode {
             events,
             shutdown: _,
         } = ends;
-        let shared = Arc::new(NodeShared::new(mailbox));
+        let shared = Arc::new(NodeShared::for_robot(mailbox, keys.robot_id()));
         let publishers = publisher::Publishers::declare(&session, &keys, json_mirror)?;
         let stop = Arc::new(AtomicBool::new(false));
         let thread_stop = stop.clone();

@@ -3,16 +3,16 @@
 //! leaves within microseconds of the tick that produced it.
 
 use super::commands::NodeShared;
-use super::events::{fault_of, to_event};
+use super::events::to_event;
 use crate::runtime::clock::monotonic_now_ns;
 use crate::runtime::control_loop::StampedEvent;
 use crate::runtime::record::{LoopStatus, TickRecord};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use stoch_protocol::status::{Event, Status};
-use stoch_protocol::{Format, Keys, Schema, TelemetryKind, WireMessage};
-use zenoh::qos::CongestionControl;
+use stoch_protocol::status::Event;
+use stoch_protocol::zenoh_qos as qos;
+use stoch_protocol::{Format, Keys, Qos, Schema, TelemetryKind, WireMessage};
 use zenoh::Wait;
 
 /// A key's postcard publisher and, with the mirror on, its JSON twin.
@@ -22,24 +22,26 @@ struct Pair {
 }
 
 impl Pair {
+    /// Declares both with the protocol's quality of service for `schema` in each format.
     fn declare(
         session: &zenoh::Session,
         keys: &Keys,
         schema: Schema,
         mirror: bool,
-        congestion: CongestionControl,
     ) -> zenoh::Result<Pair> {
-        let declare = |key: String, encoding: &'static str| {
+        let declare = |key: String, format: Format| {
+            let qos = Qos::of(schema, format);
             session
                 .declare_publisher(key)
-                .encoding(encoding)
-                .congestion_control(congestion)
-                .express(true)
+                .encoding(schema.encoding(format))
+                .priority(qos::priority(qos))
+                .congestion_control(qos::congestion(qos))
+                .express(qos.express)
                 .wait()
         };
-        let postcard = declare(keys.key(schema), schema.postcard_encoding())?;
+        let postcard = declare(keys.key(schema), Format::Postcard)?;
         let json = match (mirror, keys.mirror(schema)) {
-            (true, Some(key)) => Some(declare(key, schema.json_encoding())?),
+            (true, Some(key)) => Some(declare(key, Format::Json)?),
             _ => None,
         };
         Ok(Pair { postcard, json })
@@ -71,6 +73,8 @@ pub struct Publishers {
     imu: Pair,
     limits: Pair,
     health: Pair,
+    /// `telemetry/body`: put only by a simulated robot on the physics plant.
+    body: Pair,
     status: Pair,
     events: Pair,
 }
@@ -81,39 +85,21 @@ impl Publishers {
         keys: &Keys,
         mirror: bool,
     ) -> zenoh::Result<Publishers> {
-        // Telemetry blocks rather than drops when zenoh's queue is full: dropping after zenoh's
-        // 1 ms wait lost frames on a loaded machine, and the target is zero loss. Only this
-        // thread waits; the control loop's ring absorbs 10 s at 50 Hz (and counts any overflow),
-        // and zenoh closes a link that stays blocked.
-        let telemetry = |kind| {
-            Pair::declare(
-                session,
-                keys,
-                Schema::Telemetry(kind),
-                mirror,
-                CongestionControl::Block,
-            )
-        };
+        // Quality of service per key from the protocol's one table (`stoch_protocol::qos`):
+        // everything here drops per reader rather than blocks, so a reader that stops reading
+        // loses its own frames while this thread keeps serving the others; status and events
+        // go ahead of telemetry, and commands (another direction) ahead of both.
+        let pair = |schema| Pair::declare(session, keys, schema, mirror);
+        let telemetry = |kind| pair(Schema::Telemetry(kind));
         Ok(Publishers {
             joints: telemetry(TelemetryKind::Joints)?,
             cpg: telemetry(TelemetryKind::Cpg)?,
             imu: telemetry(TelemetryKind::Imu)?,
             limits: telemetry(TelemetryKind::Limits)?,
             health: telemetry(TelemetryKind::Loop)?,
-            status: Pair::declare(
-                session,
-                keys,
-                Schema::Status,
-                mirror,
-                CongestionControl::Block,
-            )?,
-            events: Pair::declare(
-                session,
-                keys,
-                Schema::Events,
-                mirror,
-                CongestionControl::Block,
-            )?,
+            body: telemetry(TelemetryKind::Body)?,
+            status: pair(Schema::Status)?,
+            events: pair(Schema::Events)?,
         })
     }
 }
@@ -125,7 +111,7 @@ const PERIODIC_NS: u64 = 1_000_000_000;
 #[derive(Clone, Debug, PartialEq)]
 struct StatusKey {
     loop_status: LoopStatus,
-    operator: Option<String>,
+    authority: super::commands::AuthorityKey,
 }
 
 struct Pump {
@@ -153,9 +139,13 @@ impl Pump {
         if let Some(health) = &record.health {
             p.health.put(health);
         }
+        if let Some(body) = &record.body {
+            p.body.put(body);
+        }
         self.latest = Some(record.status);
         self.latest_tick = (record.tick, record.stamp_ns);
         self.shared.lock().last_tick = record.tick;
+        self.shared.on_loop_status(&record.status);
         self.status(false);
     }
 
@@ -165,17 +155,10 @@ impl Pump {
             return;
         };
         let now_ns = monotonic_now_ns();
-        let (operator, accepted, rejected) = {
-            let state = self.shared.lock();
-            (
-                state.active_operator.clone(),
-                state.accepted,
-                state.rejected,
-            )
-        };
+        let (status, authority) = self.shared.lock().status(&loop_status, self.latest_tick);
         let key = StatusKey {
             loop_status,
-            operator: operator.clone(),
+            authority,
         };
         let due = match &self.last_status {
             None => true,
@@ -184,19 +167,6 @@ impl Pump {
         if !(due || force) {
             return;
         }
-        let mut status = Status {
-            tick: self.latest_tick.0,
-            stamp_ns: self.latest_tick.1,
-            mode: loop_status.mode,
-            estop_latched: loop_status.estop_latched,
-            faults: loop_status.faults.iter().map(fault_of).collect(),
-            watchdog: loop_status.watchdog,
-            active_operator: operator,
-            rejected_commands: rejected,
-            accepted_commands: accepted,
-            ..Status::default()
-        };
-        status.set_setpoints(loop_status.setpoints);
         self.publishers.status.put(&status);
         self.last_status = Some((key, now_ns));
     }
@@ -230,6 +200,7 @@ pub fn run(
         while let Ok(record) = records.pop() {
             pump.record(&record);
         }
+        pump.shared.flush_rejections(monotonic_now_ns());
         let pending = std::mem::take(&mut pump.shared.lock().pending_events);
         for event in &pending {
             pump.event(event);

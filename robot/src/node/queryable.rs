@@ -59,3 +59,39 @@ pub fn declare(session: &zenoh::Session, keys: &Keys, info: Info) -> zenoh::Resu
         _json: json,
     })
 }
+
+/// `stoch/<id>/recorder`: answers with the flight recorder's last minute, a recording file's
+/// bytes (`stoch-operator fetch-recording`). The recorder thread encodes and replies, so the
+/// Zenoh callback only hands the query over and never waits.
+pub fn declare_recorder(
+    session: &zenoh::Session,
+    keys: &Keys,
+    requests: std::sync::mpsc::Sender<crate::recorder::writer::Request>,
+) -> zenoh::Result<zenoh::query::Queryable<()>> {
+    use crate::recorder::writer::Request;
+    let key = keys.recorder();
+    let reply_key = key.clone();
+    session
+        .declare_queryable(key)
+        .callback(move |query| {
+            let reply_key = reply_key.clone();
+            let respond: crate::recorder::writer::Respond = Box::new(move |result| {
+                let sent = match result {
+                    Ok(bytes) => query
+                        .reply(reply_key, bytes)
+                        .encoding(crate::recorder::format::ENCODING)
+                        .wait(),
+                    Err(reason) => query.reply_err(reason).wait(),
+                };
+                if let Err(e) = sent {
+                    tracing::warn!("answering a recorder query failed: {e}");
+                }
+            });
+            if let Err(std::sync::mpsc::SendError(Request::Fetch(respond))) =
+                requests.send(Request::Fetch(respond))
+            {
+                respond(Err("the robot's flight recorder has stopped".into()));
+            }
+        })
+        .wait()
+}

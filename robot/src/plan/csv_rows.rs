@@ -41,7 +41,7 @@ pub fn header() -> Vec<String> {
         columns.extend(
             PER_LEG
                 .iter()
-                .map(|field| format!("{}_{field}", leg.short_name())),
+                .map(|field| format!("{}_{field}", leg.name())),
         );
     }
     columns

@@ -3,8 +3,9 @@
 
 use super::health::Histogram;
 use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
+use super::mode_requests::{ModeRequestReader, TakenRequests};
 use super::record::{LoopStatus, TickRecord};
-use crate::core::params::ControlParams;
+use crate::core::params::{ControlParams, ServoFrame};
 use crate::core::{Controller, LegJoints, LEG_COUNT};
 use crate::safety::modes::ModeInputs;
 use crate::safety::ramp::Pose;
@@ -16,6 +17,10 @@ use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
 use stoch_protocol::telemetry::{JointSample, LoopHealth};
 use stoch_protocol::Mode;
+
+// The flight recorder's capture: a child module so it can read the loop's private state.
+#[path = "../recorder/capture.rs"]
+mod capture;
 
 /// An event with the tick and time it happened at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,8 +36,10 @@ pub struct LoopChannels {
     pub records: rtrb::Producer<TickRecord>,
     pub events: rtrb::Producer<StampedEvent>,
     pub shutdown: Arc<AtomicBool>,
-    /// Telemetry records and events dropped because a ring was full.
+    /// Telemetry records dropped because the ring was full.
     pub telemetry_drops: u64,
+    /// Loop events dropped: more in one tick than its buffer holds, or the event ring full.
+    pub dropped_events: u64,
     /// The network thread to wake after pushing (unpark is a futex wake, no lock).
     pub wake: Option<std::thread::Thread>,
 }
@@ -61,6 +68,7 @@ pub fn channels(initial: DesiredState) -> (LoopChannels, LoopEnds) {
         events: event_tx,
         shutdown: shutdown.clone(),
         telemetry_drops: 0,
+        dropped_events: 0,
         wake: None,
     };
     let net_side = LoopEnds {
@@ -85,6 +93,8 @@ pub struct TickTiming {
 struct EventBuffer {
     events: [Option<LoopEvent>; 32],
     len: usize,
+    /// Events that did not fit (counted in `dropped_events`).
+    overflow: u64,
 }
 
 impl EventBuffer {
@@ -92,13 +102,17 @@ impl EventBuffer {
         EventBuffer {
             events: [None; 32],
             len: 0,
+            overflow: 0,
         }
     }
 
     fn push(&mut self, event: LoopEvent) {
-        if let Some(slot) = self.events.get_mut(self.len) {
-            *slot = Some(event);
-            self.len += 1;
+        match self.events.get_mut(self.len) {
+            Some(slot) => {
+                *slot = Some(event);
+                self.len += 1;
+            }
+            None => self.overflow += 1,
         }
     }
 }
@@ -124,12 +138,13 @@ pub struct ControlLoop {
     channels: LoopChannels,
     readings: SensorReadings,
     last_commanded: Option<Pose>,
-    last_mode_seq: u64,
+    mode_requests: ModeRequestReader,
     tick: u64,
     start_ns: Option<u64>,
     rate_hz: f64,
     health_every_ticks: u64,
     pub stats: LoopStats,
+    recorder: Option<crate::recorder::RecorderTap>,
 }
 
 fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
@@ -166,12 +181,13 @@ impl ControlLoop {
             channels,
             readings: SensorReadings::default(),
             last_commanded: None,
-            last_mode_seq: 0,
+            mode_requests: ModeRequestReader::default(),
             tick: 0,
             start_ns: None,
             rate_hz,
             health_every_ticks: (rate_hz / 2.0).round().max(1.0) as u64,
             stats: LoopStats::default(),
+            recorder: None,
         }
     }
 
@@ -194,6 +210,7 @@ impl ControlLoop {
 
     /// Runs one tick; returns false once a requested shutdown has brought the robot to relax.
     pub fn tick(&mut self, timing: TickTiming) -> bool {
+        self.record_keyframe();
         self.tick += 1;
         let start_ns = *self.start_ns.get_or_insert(timing.now_ns);
         let now_s = timing.now_ns.saturating_sub(start_ns) as f64 * 1e-9;
@@ -203,12 +220,12 @@ impl ControlLoop {
         self.faults.on_read(&report, &mut |e| events.push(e));
 
         let desired = self.channels.mailbox.latest();
-        let request = if desired.mode_request_seq != self.last_mode_seq {
-            self.last_mode_seq = desired.mode_request_seq;
-            desired.mode_request
-        } else {
-            self.modes.take_start_request()
-        };
+        let mut requests = self.mode_requests.take(&desired.mode_requests);
+        if requests.is_empty() {
+            if let Some(start) = self.modes.take_start_request() {
+                requests = TakenRequests::one(start);
+            }
+        }
 
         let watchdog_before = self.watchdog.state();
         let watchdog = self
@@ -224,7 +241,7 @@ impl ControlLoop {
         let inputs = ModeInputs {
             now_s,
             dt_s: timing.dt_s,
-            request,
+            requests,
             setpoints: desired.setpoints,
             measured,
             watchdog,
@@ -243,7 +260,8 @@ impl ControlLoop {
                 (Some(pose), limited)
             }
         };
-        self.actuate(commanded.as_ref(), &mut events);
+        let servo_frame = commanded.as_ref().map(|pose| self.servo_frame(pose));
+        let servo_write_failures = self.actuate(servo_frame.as_ref(), &mut events);
         let commanded_flat = commanded.as_ref().map(flatten);
         self.faults.on_tracking(
             commanded_flat.as_ref(),
@@ -258,15 +276,19 @@ impl ControlLoop {
             mode: self.modes.mode(),
             estop_latched: self.modes.estop_latched(),
             setpoints: desired.setpoints,
+            applied: self.modes.applied(),
             faults: self.faults.active(),
             watchdog,
             command_seq: desired.command_seq,
             command_received_ns: desired.command_received_ns,
+            holder_epoch: desired.holder_epoch,
+            dropped_events: self.channels.dropped_events + events.overflow,
         };
         self.push_record(
             timing.now_ns,
             actuation,
             commanded.as_ref(),
+            servo_frame.as_ref(),
             &limited,
             status,
         );
@@ -274,7 +296,22 @@ impl ControlLoop {
         if let Some(thread) = &self.channels.wake {
             thread.unpark();
         }
-        !(inputs.shutdown && self.modes.is_relaxed())
+        let running = !(inputs.shutdown && self.modes.is_relaxed());
+        self.record_tick(&capture::TickCapture {
+            timing,
+            report: &report,
+            desired: &desired,
+            shutdown: inputs.shutdown,
+            servo_write_failures,
+            watchdog,
+            actuation,
+            commanded: commanded.as_ref(),
+            servo_frame: servo_frame.as_ref(),
+            limited: &limited,
+            events: events.len,
+            running,
+        });
+        running
     }
 
     /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
@@ -297,22 +334,34 @@ impl ControlLoop {
         (pose, flags)
     }
 
-    /// Writes the servos (or relaxes them), retrying a failed transaction once.
-    fn actuate(&mut self, commanded: Option<&Pose>, events: &mut EventBuffer) {
-        let counts = commanded.map(|pose| self.counts_for(pose));
-        let attempt = |hw: &mut Box<dyn RobotHardware>| match &counts {
-            Some(c) => hw.write_servo_counts(c).is_ok(),
+    /// Pulses and counts for the commanded pose, computed once per tick: while walking and the
+    /// final gate left the controller's joints as they were, the controller's own counts.
+    fn servo_frame(&self, pose: &Pose) -> ServoFrame {
+        let out = self.controller.output();
+        let walking = self.modes.mode() == stoch_protocol::status::RobotMode::Walk;
+        if walking && out.legs.iter().zip(pose).all(|(l, p)| l.commanded == *p) {
+            ServoFrame {
+                pulses_us: out.pulses_us(),
+                counts: out.servo_counts(),
+            }
+        } else {
+            self.controller.params().servo_frame(pose)
+        }
+    }
+
+    /// Writes the servos (or relaxes them), retrying a failed transaction once; returns the
+    /// transactions that failed (0 to 2).
+    fn actuate(&mut self, frame: Option<&ServoFrame>, events: &mut EventBuffer) -> u8 {
+        let attempt = |hw: &mut Box<dyn RobotHardware>| match frame {
+            Some(f) => hw.write_servo_counts(&f.counts).is_ok(),
             None => hw.relax().is_ok(),
         };
-        let ok = attempt(&mut self.hardware) || attempt(&mut self.hardware);
+        let first_ok = attempt(&mut self.hardware);
+        let ok = first_ok || attempt(&mut self.hardware);
         let attempts = if ok { 1 } else { 2 };
         self.faults
             .on_servo_write(attempts, ok, &mut |e| events.push(e));
-    }
-
-    fn counts_for(&self, pose: &Pose) -> [u16; JOINT_COUNT] {
-        let p = self.controller.params();
-        std::array::from_fn(|j| p.servo_counts(j, pose[j / 2].as_array()[j % 2]))
+        u8::from(!first_ok) + u8::from(!ok)
     }
 
     fn push_record(
@@ -320,6 +369,7 @@ impl ControlLoop {
         stamp_ns: u64,
         actuation: Actuation,
         commanded: Option<&Pose>,
+        servo_frame: Option<&ServoFrame>,
         limited: &[bool; JOINT_COUNT],
         status: LoopStatus,
     ) {
@@ -329,11 +379,15 @@ impl ControlLoop {
             status,
             ..TickRecord::default()
         };
-        self.fill_joints(&mut record, actuation, commanded, limited);
+        self.fill_joints(&mut record, actuation, commanded, servo_frame, limited);
         self.fill_cpg(&mut record);
         record.cpg.command_seq = status.command_seq;
         record.cpg.command_received_ns = status.command_received_ns;
         self.fill_sensors(&mut record);
+        record.body = self
+            .hardware
+            .ground_truth()
+            .map(|truth| super::record::body_frame(self.tick, stamp_ns, &truth));
         if self.tick.is_multiple_of(self.health_every_ticks) {
             record.health = Some(self.health(stamp_ns));
         }
@@ -347,9 +401,9 @@ impl ControlLoop {
         record: &mut TickRecord,
         actuation: Actuation,
         commanded: Option<&Pose>,
+        servo_frame: Option<&ServoFrame>,
         limited: &[bool; JOINT_COUNT],
     ) {
-        let p = self.controller.params();
         let target = match actuation {
             Actuation::Pose(pose) => Some(flatten(&pose)),
             Actuation::Off => None,
@@ -364,16 +418,16 @@ impl ControlLoop {
                 target_rad: target.map_or(measured_rad, |t| t[j]),
                 commanded_rad,
                 measured_rad,
-                pulse_us: if commanded.is_some() {
-                    p.servos[j].pulse_us(commanded_rad)
-                } else {
-                    0.0
-                },
+                pulse_us: servo_frame.map_or(0.0, |f| f.pulses_us[j]),
                 limited: limited[j],
             };
         }
     }
 
+    /// The CPG's state while walking: the filtered feet (what IK got) and the basis targets.
+    /// Outside walk the CPG does not run: ω and ω_d are 0, phases and offsets are where it will
+    /// resume, and both foot fields are where the feet are now (the commanded pose, or the
+    /// measured one when relaxed), so no client plots a stale gait as if it were live.
     fn fill_cpg(&self, record: &mut TickRecord) {
         let out = self.controller.output();
         let cpg = &mut record.cpg;
@@ -388,24 +442,27 @@ impl ControlLoop {
             0.0
         };
         cpg.amplitude = out.setpoints.amplitude;
+        let kin = &self.controller.params().kinematics;
+        let pose_now = self
+            .last_commanded
+            .or_else(|| measured_pose(&self.readings));
         for (leg, l) in out.legs.iter().enumerate().take(LEG_COUNT) {
             cpg.phase_rad[leg] = l.phase_rad;
             cpg.offset_rad[leg] = l.offset_rad;
             cpg.turn_alpha[leg] = l.turn_alpha;
-            cpg.foot_x_m[leg] = l.commanded_foot.x_m;
-            cpg.foot_y_m[leg] = l.commanded_foot.y_m;
-            cpg.foot_target_x_m[leg] = l.desired_foot.x_m;
-            cpg.foot_target_y_m[leg] = l.desired_foot.y_m;
-            cpg.reach_clamped[leg] = l.flags.reach_clamped;
-            cpg.speed_scaled[leg] = l.flags.speed_scaled;
-        }
-        if let Some(pose) = &self.last_commanded {
-            let kin = &self.controller.params().kinematics;
-            for (leg, joints) in pose.iter().enumerate() {
-                let foot = kin.forward(*joints);
-                cpg.foot_x_m[leg] = foot.x_m;
-                cpg.foot_y_m[leg] = foot.y_m;
-            }
+            let (foot, target) = match (walking, pose_now) {
+                (true, _) | (false, None) => (l.filtered_foot, l.desired_foot),
+                (false, Some(pose)) => {
+                    let now = kin.forward(pose[leg]);
+                    (now, now)
+                }
+            };
+            cpg.foot_x_m[leg] = foot.x_m;
+            cpg.foot_y_m[leg] = foot.y_m;
+            cpg.foot_target_x_m[leg] = target.x_m;
+            cpg.foot_target_y_m[leg] = target.y_m;
+            cpg.reach_clamped[leg] = walking && l.flags.reach_clamped;
+            cpg.speed_scaled[leg] = walking && l.flags.speed_scaled;
         }
     }
 
@@ -455,6 +512,7 @@ impl ControlLoop {
     }
 
     fn push_events(&mut self, stamp_ns: u64, events: &EventBuffer) {
+        self.channels.dropped_events += events.overflow;
         for event in events.events[..events.len].iter().flatten() {
             let stamped = StampedEvent {
                 tick: self.tick,
@@ -462,7 +520,7 @@ impl ControlLoop {
                 event: *event,
             };
             if self.channels.events.push(stamped).is_err() {
-                self.channels.telemetry_drops += 1;
+                self.channels.dropped_events += 1;
             }
         }
     }

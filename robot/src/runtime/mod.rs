@@ -8,6 +8,7 @@ pub mod clock;
 pub mod control_loop;
 pub mod health;
 pub mod mailbox;
+pub mod mode_requests;
 pub mod realtime;
 pub mod record;
 pub mod scheduler;

@@ -45,7 +45,9 @@ impl FaultCode {
 }
 
 /// The set of active faults, as bits.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub struct FaultSet(u32);
 
 impl FaultSet {
@@ -120,4 +122,6 @@ pub enum RefusalReason {
     NothingToReset,
     /// A fault forbids it (e.g. a stuck joint forbids walking).
     Faulted,
+    /// The robot is shutting down (a signal): only `estop` is still honoured.
+    ShuttingDown,
 }

@@ -1,12 +1,12 @@
 //! Fault detection: bus errors counted, sensor faults debounced, stuck joints timed, and a
-//! servo board that keeps failing escalated to an e-stop (DESIGN.md 5).
+//! servo board that keeps failing escalated to an e-stop (docs/safety.md, section Faults).
 
 use super::config::SafetyConfig;
 use super::events::{FaultCode, FaultSet, LoopEvent};
 use stoch_hardware::{JointReading, ReadReport, JOINT_COUNT};
 
 /// Debounces a boolean health signal: raised after `ticks` bad in a row, cleared after `ticks` good.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Debounce {
     bad: u32,
     good: u32,
@@ -28,7 +28,7 @@ impl Debounce {
 }
 
 /// Tracks every fault and the bus error counters reported in `telemetry/loop`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FaultMonitor {
     sensor_ticks: u32,
     failures_to_estop: u32,

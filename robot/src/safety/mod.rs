@@ -1,4 +1,4 @@
-//! Modes and safety (DESIGN.md section 5), as pure state machines the loop drives each tick.
+//! Modes and safety (docs/safety.md), as pure state machines the loop drives each tick.
 //!
 //! Like the control core, nothing here reads a clock, touches a device or allocates: the loop
 //! passes in the time, the sensor readings and the latest commands, and gets back what to

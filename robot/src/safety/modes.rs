@@ -1,4 +1,4 @@
-//! The mode state machine: relax, stand, walk, sit, estop and reset (DESIGN.md 5).
+//! The mode state machine: relax, stand, walk, sit, estop and reset (docs/safety.md).
 //!
 //! - `relax`: outputs off.
 //! - `stand`: ramp from the *measured* pose (or the last command) to the stand pose at the
@@ -13,6 +13,7 @@ use super::config::SafetyConfig;
 use super::events::{FaultCode, FaultSet, LoopEvent, ModeReason, RefusalReason};
 use super::ramp::{Pose, PoseRamp};
 use crate::core::{Controller, FootPosition};
+use crate::runtime::mode_requests::TakenRequests;
 use stoch_protocol::status::{RobotMode, Watchdog};
 use stoch_protocol::{Mode, Setpoints};
 
@@ -30,26 +31,26 @@ pub enum Actuation {
 pub struct ModeInputs {
     pub now_s: f64,
     pub dt_s: f64,
-    /// A new mode request (each request is seen once).
-    pub request: Option<Mode>,
+    /// New mode requests in arrival order (each request is seen once).
+    pub requests: TakenRequests,
     pub setpoints: Setpoints,
     /// The measured pose, when every encoder read is valid.
     pub measured: Option<Pose>,
     pub watchdog: Watchdog,
     pub faults: FaultSet,
     pub new_faults: FaultSet,
-    /// SIGINT or SIGTERM: sit, relax, and let the loop exit.
+    /// A terminating signal: sit, relax, and let the loop exit; only `estop` is obeyed.
     pub shutdown: bool,
 }
 
 /// What to do after bringing the stride to zero.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 enum AfterStop {
     Stand,
     Sit,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 enum State {
     Relax,
     Standing(PoseRamp),
@@ -73,6 +74,16 @@ impl State {
 /// ω below this counts as stopped, rad/s.
 const STOPPED_OMEGA_RAD_S: f64 = 0.05;
 
+/// The machine's state without its configuration: `Copy`, so the loop can take it without
+/// allocating, and serialisable, so a flight recording can start from it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ModeState {
+    state: State,
+    walk_after_stand: bool,
+    last_pose: Option<Pose>,
+    start_request: Option<Mode>,
+}
+
 #[derive(Clone, Debug)]
 pub struct ModeMachine {
     config: SafetyConfig,
@@ -82,6 +93,19 @@ pub struct ModeMachine {
     last_pose: Option<Pose>,
     /// A request made by the configuration (e.g. `start_mode = "stand"`), taken on the first tick.
     start_request: Option<Mode>,
+    /// What the last tick applied (see [`ModeMachine::applied`]).
+    applied: Setpoints,
+}
+
+/// The setpoints applied outside `walk`: no stride, no turn, the pose ramping to `height_m`.
+fn at_rest(setpoints: &Setpoints, height_m: f64) -> Setpoints {
+    Setpoints {
+        frequency_hz: 0.0,
+        amplitude: 0.0,
+        turn: 0.0,
+        height_m,
+        ..*setpoints
+    }
 }
 
 fn has_stuck_joint(faults: FaultSet) -> bool {
@@ -96,6 +120,7 @@ impl ModeMachine {
             walk_after_stand: false,
             last_pose: None,
             start_request: None,
+            applied: at_rest(&Setpoints::default(), Setpoints::default().height_m),
         }
     }
 
@@ -110,6 +135,31 @@ impl ModeMachine {
 
     pub fn mode(&self) -> RobotMode {
         self.state.mode()
+    }
+
+    /// The state the flight recorder keeps (see [`ModeState`]).
+    pub fn snapshot(&self) -> ModeState {
+        ModeState {
+            state: self.state,
+            walk_after_stand: self.walk_after_stand,
+            last_pose: self.last_pose,
+            start_request: self.start_request,
+        }
+    }
+
+    /// Puts back a state taken by [`ModeMachine::snapshot`].
+    pub fn restore(&mut self, snapshot: &ModeState) {
+        self.state = snapshot.state;
+        self.walk_after_stand = snapshot.walk_after_stand;
+        self.last_pose = snapshot.last_pose;
+        self.start_request = snapshot.start_request;
+    }
+
+    /// The setpoints the last tick applied, as opposed to those asked for: while walking the
+    /// controller's (frequency and amplitude 0 while a stop is under way); outside `walk` no
+    /// stride and no turn, and the height the pose ramps to (the sit height while sitting).
+    pub fn applied(&self) -> Setpoints {
+        self.applied
     }
 
     pub fn estop_latched(&self) -> bool {
@@ -254,6 +304,7 @@ impl ModeMachine {
                 self.walk_after_stand = false;
                 self.go(State::Estop, reason, emit);
             }
+            _ if inputs.shutdown => self.refuse(mode, RefusalReason::ShuttingDown, emit),
             Mode::Reset if self.state == State::Estop => self.go(State::Relax, reason, emit),
             Mode::Reset => self.refuse(mode, RefusalReason::NothingToReset, emit),
             _ if self.state == State::Estop => self.refuse(mode, RefusalReason::EstopLatched, emit),
@@ -372,11 +423,16 @@ impl ModeMachine {
         controller: &mut Controller,
         emit: &mut impl FnMut(LoopEvent),
     ) -> Actuation {
-        if let Some(mode) = inputs.request {
+        for mode in inputs.requests.iter() {
             self.handle_request(mode, inputs, controller, emit);
         }
         self.enforce(inputs, controller, emit);
         let actuation = self.advance(inputs, controller, emit);
+        self.applied = match self.state {
+            State::Walking { .. } => controller.output().setpoints,
+            State::Sitting(_) => at_rest(&inputs.setpoints, self.config.sit_height_m),
+            _ => at_rest(&inputs.setpoints, inputs.setpoints.height_m),
+        };
         self.last_pose = match actuation {
             Actuation::Pose(pose) => Some(pose),
             Actuation::Off => None,

@@ -6,7 +6,7 @@ use crate::core::{LegJoints, LEG_COUNT};
 /// A whole-body pose, FL, FR, HL, HR.
 pub type Pose = [LegJoints; LEG_COUNT];
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PoseRamp {
     from: Pose,
     to: Pose,

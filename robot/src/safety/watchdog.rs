@@ -1,11 +1,12 @@
-//! The staged operator-loss watchdog (DESIGN.md 5). It lives in the control loop: the network
-//! side only counts heartbeats and reports the operator's liveliness token; the loop's own clock
-//! decides when the operator is lost.
+//! The staged operator-loss watchdog (docs/safety.md, section Staged watchdog). It lives in the
+//! control loop: the network side only counts heartbeats and reports the operator's liveliness
+//! token; the loop's own clock decides when the operator is lost: when the lease of the operator
+//! in control lapses.
 
 use stoch_protocol::status::Watchdog;
 
 /// What the network side knows of the active operator's liveliness token.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum OperatorToken {
     /// No token seen for this operator (e.g. a script sending heartbeats without one).
     #[default]
@@ -15,7 +16,7 @@ pub enum OperatorToken {
     Gone,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OperatorWatchdog {
     stand_after_s: f64,
     sit_after_s: f64,
@@ -42,22 +43,25 @@ impl OperatorWatchdog {
         self.state
     }
 
-    /// Updates with the loop time, the network side's heartbeat counter and the token state;
-    /// returns the new state.
+    /// Updates with the loop time, the network side's count of heartbeats that renewed the
+    /// holder's lease, and the holder's token state; returns the new state.
+    ///
+    /// The lease lapses when no renewal came for `stand_after_s` or the token is gone, and once
+    /// lapsed it stays lapsed until a renewal: control going free (the token then reads
+    /// `Unknown`) or a token coming back renews nothing by itself.
     pub fn update(&mut self, now_s: f64, heartbeats: u64, token: OperatorToken) -> Watchdog {
-        if heartbeats != self.seen_heartbeats {
-            self.seen_heartbeats = heartbeats;
-            if token != OperatorToken::Gone {
-                self.last_heartbeat_s = Some(now_s);
-            }
+        let counted = heartbeats != self.seen_heartbeats;
+        self.seen_heartbeats = heartbeats;
+        if counted && token != OperatorToken::Gone {
+            self.last_heartbeat_s = Some(now_s);
+            self.lost_since_s = None;
         }
         let Some(last_s) = self.last_heartbeat_s else {
             self.state = Watchdog::NoOperator;
             return self.state;
         };
         let silent = now_s - last_s >= self.stand_after_s;
-        if !silent && token != OperatorToken::Gone {
-            self.lost_since_s = None;
+        if self.lost_since_s.is_none() && !silent && token != OperatorToken::Gone {
             self.state = Watchdog::Ok;
             return self.state;
         }
@@ -118,5 +122,22 @@ mod tests {
             Watchdog::OperatorLostSit,
             "heartbeats without a token do not count"
         );
+    }
+
+    #[test]
+    fn a_lapsed_lease_is_renewed_only_by_a_heartbeat() {
+        let mut w = OperatorWatchdog::new(0.5, 10.0);
+        w.update(0.0, 1, OperatorToken::Present);
+        w.update(0.1, 1, OperatorToken::Gone);
+        // Control went free (no holder: Unknown), then the token came back: still lapsed.
+        assert_eq!(
+            w.update(0.2, 1, OperatorToken::Unknown),
+            Watchdog::OperatorLostStand
+        );
+        assert_eq!(
+            w.update(0.3, 1, OperatorToken::Present),
+            Watchdog::OperatorLostStand
+        );
+        assert_eq!(w.update(0.4, 2, OperatorToken::Present), Watchdog::Ok);
     }
 }

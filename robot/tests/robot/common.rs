@@ -3,7 +3,7 @@
 use std::sync::OnceLock;
 use stoch_robot::core::{ControlConfig, Controller};
 
-/// A controller with DESIGN.md's defaults (built once: the speed envelope takes a moment in
+/// A controller with the default configuration (built once: the speed envelope takes a moment in
 /// debug builds, and property tests want hundreds of fresh controllers).
 pub fn controller() -> Controller {
     static DEFAULT: OnceLock<Controller> = OnceLock::new();

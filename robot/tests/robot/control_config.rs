@@ -167,12 +167,48 @@ fn robot_sections_are_validated_with_their_keys() {
     );
     let message = error_of("[setpoints]\nfrequency_hz = 9\n");
     assert!(
-        message.contains("setpoints.frequency") && message.contains("9"),
+        message.contains("setpoints.frequency_hz") && message.contains("9"),
         "{message}"
     );
+    // The configuration key, not the wire key of the matching command.
+    assert!(!message.contains("cmd/"), "{message}");
+    let message = error_of("[setpoints]\nheight_m = 0.5\n");
+    assert!(message.contains("setpoints.height_m"), "{message}");
     let message = error_of("[hardware.servo_board]\noscillator_hz = 25e6\n");
     assert!(
         message.contains("hardware.servo_board") && message.contains("oscillator_hz"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_partial_servo_table_keeps_that_channels_other_defaults() {
+    let config = RobotConfig::from_toml("[control.servos.fr_hip]\nneutral_us = 1520.0\n")
+        .expect("every servo key is optional");
+    let defaults = RobotConfig::default().control.servos;
+    let fr_hip = &config.control.servos.fr_hip;
+    assert_eq!(fr_hip.neutral_us, 1520.0);
+    assert_eq!(
+        fr_hip.direction, defaults.fr_hip.direction,
+        "a right servo stays mirrored"
+    );
+    assert_eq!(fr_hip.us_per_deg, defaults.fr_hip.us_per_deg);
+    assert_eq!(fr_hip.max_us, defaults.fr_hip.max_us);
+    assert_eq!(config.control.servos.fl_knee, defaults.fl_knee);
+    let message = error_of("[control.servos.fr_hip]\nneutral_ms = 1.5\n");
+    assert!(
+        message.contains("neutral_ms"),
+        "an unknown key is still named: {message}"
+    );
+}
+
+#[test]
+fn an_endless_configuration_file_is_refused_without_reading_it_all() {
+    let message = RobotConfig::load(std::path::Path::new("/dev/zero"))
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        message.contains("/dev/zero") && message.contains("larger than"),
         "{message}"
     );
 }

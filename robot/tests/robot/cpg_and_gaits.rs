@@ -189,8 +189,9 @@ fn stance_moves_the_foot_backwards_and_negative_amplitude_forwards() {
         });
         let mut stance_ticks = 0;
         for pair in samples.windows(2) {
-            // Stance: the lowest 30 % of the foot's lift.
-            if pair[1].y_m <= lo + 0.3 * (hi - lo) && pair[0].y_m <= lo + 0.3 * (hi - lo) {
+            // Stance: the lowest fifth of the foot's lift (the flat stance lies within it; the
+            // first few degrees of swing, where x already returns, lie above it).
+            if pair[1].y_m <= lo + 0.2 * (hi - lo) && pair[0].y_m <= lo + 0.2 * (hi - lo) {
                 let dx = pair[1].x_m - pair[0].x_m;
                 assert!(
                     dx * amplitude < 0.0,

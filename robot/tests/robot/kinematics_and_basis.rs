@@ -1,8 +1,10 @@
 use proptest::prelude::*;
 use std::f64::consts::{PI, TAU};
-use stoch_robot::core::gait::{DEFAULT_WEIGHTS, HIGH_STEP_WEIGHTS};
+use stoch_robot::core::gait::{
+    DEFAULT_WEIGHTS, HIGH_DUTY_WEIGHTS, HIGH_STEP_WEIGHTS, RECORDED_TROT_WEIGHTS,
+};
 use stoch_robot::core::kinematics::LegKinematics;
-use stoch_robot::core::trajectory::{basis, basis_derivative, LegPath};
+use stoch_robot::core::trajectory::{basis, basis_derivative, LegPath, PathWeights};
 use stoch_robot::core::{FootPosition, LegJoints};
 
 const LEG: LegKinematics = LegKinematics {
@@ -94,7 +96,7 @@ fn the_paper_sign_error_is_corrected() {
 
 #[test]
 fn the_basis_is_periodic_and_c1_across_the_wrap() {
-    for weights in [DEFAULT_WEIGHTS, HIGH_STEP_WEIGHTS] {
+    for weights in [DEFAULT_WEIGHTS, HIGH_STEP_WEIGHTS, HIGH_DUTY_WEIGHTS] {
         let path = LegPath {
             weights,
             stride_scale: 0.8,
@@ -129,10 +131,10 @@ fn the_analytic_derivative_matches_finite_differences() {
     }
 }
 
-#[test]
-fn the_default_path_matches_the_design_figures() {
+/// Sweep, lift and reach of a path at amplitude 1 and the nominal height.
+fn sweep_lift_reach(weights: PathWeights) -> (f64, f64, f64) {
     let path = LegPath {
-        weights: DEFAULT_WEIGHTS,
+        weights,
         stride_scale: 1.0,
         height_shift_m: 0.0,
     };
@@ -149,15 +151,34 @@ fn the_default_path_matches_the_design_figures() {
         .iter()
         .map(|f| f.x_m.hypot(f.y_m))
         .fold(0.0, f64::max);
-    assert!(
-        (x_hi - x_lo - 0.138).abs() < 0.001,
-        "stance sweep {}",
-        x_hi - x_lo
-    );
-    assert!(
-        (y_hi - y_lo - 0.035).abs() < 0.001,
-        "foot lift {}",
-        y_hi - y_lo
-    );
+    (x_hi - x_lo, y_hi - y_lo, reach)
+}
+
+#[test]
+fn the_recorded_trot_matches_the_design_figures() {
+    let (sweep, lift, reach) = sweep_lift_reach(RECORDED_TROT_WEIGHTS);
+    assert!((sweep - 0.138).abs() < 0.001, "stance sweep {sweep}");
+    assert!((lift - 0.035).abs() < 0.001, "foot lift {lift}");
     assert!((reach - 0.225).abs() < 0.001, "max reach {reach}");
+}
+
+#[test]
+fn the_default_path_keeps_the_recorded_sweep_with_a_flat_stance() {
+    let (sweep, lift, reach) = sweep_lift_reach(DEFAULT_WEIGHTS);
+    assert!((sweep - 0.138).abs() < 0.001, "stance sweep {sweep}");
+    assert!((lift - 0.027).abs() < 0.001, "foot lift {lift}");
+    assert!((reach - 0.221).abs() < 0.001, "max reach {reach}");
+    // Stance: the first 57 % of the cycle, where x sweeps back; flat within 5 mm.
+    let path = LegPath {
+        weights: DEFAULT_WEIGHTS,
+        stride_scale: 1.0,
+        height_shift_m: 0.0,
+    };
+    let stance_y: Vec<f64> = (0..570)
+        .map(|k| path.position(k as f64 * TAU / 1000.0).y_m)
+        .collect();
+    let (lo, hi) = stance_y
+        .iter()
+        .fold((1.0f64, -1.0f64), |(lo, hi), y| (lo.min(*y), hi.max(*y)));
+    assert!(hi - lo < 0.005, "stance height varies by {} m", hi - lo);
 }

@@ -65,8 +65,7 @@ impl LoopRig {
     }
 
     pub fn mode(&mut self, mode: Mode) {
-        self.desired.mode_request = Some(mode);
-        self.desired.mode_request_seq += 1;
+        self.desired.mode_requests.push(mode);
         self.publish();
     }
 

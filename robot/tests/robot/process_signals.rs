@@ -1,4 +1,6 @@
-//! The `stoch-robot` binary as a process: SIGTERM makes it sit, relax and exit 0.
+//! The `stoch-robot` binary as a process: every catchable terminating signal (SIGTERM, SIGINT,
+//! SIGHUP, SIGQUIT) makes it sit, relax and exit 0, leaving the flight recording of its last
+//! minute in `--recorder-dir`.
 
 use crate::zenoh_support::*;
 use std::process::{Command as Process, Stdio};
@@ -17,8 +19,29 @@ fn decode<T: WireMessage>(sample: &zenoh::sample::Sample) -> T {
 
 #[test]
 fn sigterm_sits_relaxes_and_exits_zero() {
+    signal_sits_relaxes_and_exits_zero(libc::SIGTERM, "sigterm");
+}
+
+/// What an SSH logout sends to a robot started by hand.
+#[test]
+fn sighup_sits_relaxes_and_exits_zero() {
+    signal_sits_relaxes_and_exits_zero(libc::SIGHUP, "sighup");
+}
+
+#[test]
+fn sigquit_sits_relaxes_and_exits_zero() {
+    signal_sits_relaxes_and_exits_zero(libc::SIGQUIT, "sigquit");
+}
+
+#[test]
+fn sigint_sits_relaxes_and_exits_zero() {
+    signal_sits_relaxes_and_exits_zero(libc::SIGINT, "sigint");
+}
+
+fn signal_sits_relaxes_and_exits_zero(signal: i32, name: &str) {
     let port = free_port();
-    let id = unique_id("sigterm");
+    let id = unique_id(name);
+    let recordings = tempfile::tempdir().expect("a folder");
     let mut child = Process::new(env!("CARGO_BIN_EXE_stoch-robot"))
         .args([
             "--sim",
@@ -27,7 +50,9 @@ fn sigterm_sits_relaxes_and_exits_zero() {
             &id,
             "--listen",
             &format!("tcp/127.0.0.1:{port}"),
+            "--recorder-dir",
         ])
+        .arg(recordings.path())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -67,7 +92,7 @@ fn sigterm_sits_relaxes_and_exits_zero() {
         }
     }
     // SAFETY: kill with a valid pid of our own child.
-    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    unsafe { libc::kill(child.id() as i32, signal) };
     let mut modes = Vec::new();
     let deadline = Instant::now() + TIMEOUT;
     while Instant::now() < deadline && !modes.contains(&"relax".to_string()) {
@@ -99,5 +124,26 @@ fn sigterm_sits_relaxes_and_exits_zero() {
         assert!(Instant::now() < deadline, "the robot did not exit");
         std::thread::sleep(Duration::from_millis(50));
     };
-    assert!(exit.success(), "exit status {exit}");
+    assert!(exit.success(), "{name}: exit status {exit}");
+    shutdown_recording_replays(recordings.path(), name);
+}
+
+/// The robot wrote one recording as it stopped, and it replays bit for bit, ending relaxed.
+fn shutdown_recording_replays(dir: &std::path::Path, name: &str) {
+    let files: Vec<_> = std::fs::read_dir(dir)
+        .expect("the recorder folder")
+        .map(|e| e.expect("an entry").path())
+        .collect();
+    assert_eq!(files.len(), 1, "{name}: {files:?}");
+    assert!(files[0].to_string_lossy().ends_with("-shutdown.stochrec"));
+    let bytes = std::fs::read(&files[0]).expect("reads");
+    let recording = stoch_robot::recorder::format::decode(&bytes).expect("a recording");
+    let last = recording.frames.last().expect("frames");
+    assert_eq!(last.result.mode, RobotMode::Relax);
+    assert!(
+        !last.result.running,
+        "the last tick is the one that ended the loop"
+    );
+    let report = stoch_robot::recorder::replay::replay(&recording).expect("replays");
+    assert_eq!(report.difference, None, "{name}");
 }

@@ -163,9 +163,10 @@ fn above_f_max_the_stride_is_scaled_and_flagged() {
         "factor {}",
         out.stride_factor
     );
-    // Near the default 2.47 Hz limit, for the default trot at nominal height.
+    // Near the default 2.31 Hz limit (2.26 Hz with the headroom), for the default trot at
+    // nominal height.
     assert!(
-        (out.max_frequency_hz - 2.47 * 0.98).abs() < 0.05,
+        (out.max_frequency_hz - 2.31 * 0.98).abs() < 0.05,
         "f_max {}",
         out.max_frequency_hz
     );

@@ -1,7 +1,6 @@
 //! Zenoh test plumbing: a unique port and robot id per test, no multicast or gossip
 //! scouting, waiting for the robot's liveliness before the first send, timeouts everywhere.
 
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 use stoch_hardware::HardwareKind;
 use stoch_protocol::{Command, Format, Keys};
@@ -11,23 +10,7 @@ use zenoh::Wait;
 
 pub const TIMEOUT: Duration = Duration::from_secs(10);
 
-/// A port nobody is listening on (the OS picks it).
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
-
-/// A robot id no other test uses.
-pub fn unique_id(prefix: &str) -> String {
-    static NEXT: AtomicU32 = AtomicU32::new(0);
-    format!(
-        "{prefix}-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::SeqCst)
-    )
-}
+pub use stoch_test_support::{free_port, unique_id};
 
 pub fn robot_config(id: &str, port: u16) -> RobotConfig {
     let mut config = RobotConfig {
@@ -35,9 +18,9 @@ pub fn robot_config(id: &str, port: u16) -> RobotConfig {
         ..RobotConfig::default()
     };
     config.realtime.enabled = false;
-    config.zenoh.listen = vec![format!("tcp/127.0.0.1:{port}")];
-    config.zenoh.multicast_scouting = false;
-    config.zenoh.gossip_scouting = false;
+    config
+        .zenoh
+        .listen_only(vec![format!("tcp/127.0.0.1:{port}")]);
     config
 }
 
@@ -49,18 +32,8 @@ pub fn start_robot(config: &RobotConfig) -> RunningRobot {
 
 /// A peer session connected to the robot's port only.
 pub fn client(port: u16) -> zenoh::Session {
-    let mut config = zenoh::Config::default();
-    for (key, value) in [
-        ("mode", "\"peer\"".to_string()),
-        ("scouting/multicast/enabled", "false".into()),
-        ("scouting/gossip/enabled", "false".into()),
-        ("listen/endpoints", "[]".into()),
-        ("connect/endpoints", format!("[\"tcp/127.0.0.1:{port}\"]")),
-    ] {
-        config
-            .insert_json5(key, &value)
-            .expect("valid zenoh setting");
-    }
+    let config =
+        stoch_test_support::zenoh_config("peer", &[], &[stoch_test_support::endpoint(port)]);
     zenoh::open(config)
         .wait()
         .expect("the client session opens")

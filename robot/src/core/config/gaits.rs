@@ -101,7 +101,8 @@ impl GaitOverride {
 
 macro_rules! gait_table {
     ($($field:ident => $gait:ident, $name:literal;)*) => {
-        /// Every gait of DESIGN.md 4.5, keyed by its wire name.
+        /// Every gait of the gait table (docs/control-law.md, section Gait table), keyed by its wire
+        /// name.
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
         #[serde(from = "GaitOverrides")]
         pub struct GaitsConfig {

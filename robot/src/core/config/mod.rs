@@ -1,4 +1,5 @@
-//! Typed configuration of the control core, with DESIGN.md's defaults, loadable from TOML.
+//! Typed configuration of the control core, with the documented defaults (docs/control-law.md),
+//! loadable from TOML.
 //!
 //! Every section has `#[serde(default)]`, so a file only names what it changes, and
 //! `deny_unknown_fields`, so a misspelt key is an error rather than a silently ignored line.
@@ -29,7 +30,7 @@ pub struct ControlConfig {
     pub gaits: GaitsConfig,
 }
 
-/// Filter and coupling gains (DESIGN.md 4.7).
+/// Filter and coupling gains (docs/control-law.md, section Default gains).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GainsConfig {
@@ -83,7 +84,7 @@ impl Default for GeometryConfig {
     }
 }
 
-/// Joint and servo limits (DESIGN.md 4.4).
+/// Joint and servo limits (docs/control-law.md, sections Joint limits and Servo speed scaling).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LimitsConfig {
@@ -108,7 +109,7 @@ impl Default for LimitsConfig {
     }
 }
 
-/// Turning options (DESIGN.md 4.6).
+/// Turning options (docs/control-law.md, section Turning).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TurningConfig {

@@ -46,9 +46,65 @@ impl ServoConfig {
     }
 }
 
+/// One servo's table as written in a configuration file: every key is optional, and a missing
+/// one keeps that channel's default (a hip and a knee, a left and a right servo differ).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoPatch {
+    neutral_us: Option<f64>,
+    us_per_deg: Option<f64>,
+    direction: Option<i8>,
+    min_us: Option<f64>,
+    max_us: Option<f64>,
+    joint_at_neutral_deg: Option<f64>,
+}
+
+impl ServoPatch {
+    fn over(self, default: ServoConfig) -> ServoConfig {
+        ServoConfig {
+            neutral_us: self.neutral_us.unwrap_or(default.neutral_us),
+            us_per_deg: self.us_per_deg.unwrap_or(default.us_per_deg),
+            direction: self.direction.unwrap_or(default.direction),
+            min_us: self.min_us.unwrap_or(default.min_us),
+            max_us: self.max_us.unwrap_or(default.max_us),
+            joint_at_neutral_deg: self.joint_at_neutral_deg.or(default.joint_at_neutral_deg),
+        }
+    }
+}
+
+/// The `[control.servos]` table as written: any channel may be absent or partial.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ServosPatch {
+    fl_hip: ServoPatch,
+    fl_knee: ServoPatch,
+    fr_hip: ServoPatch,
+    fr_knee: ServoPatch,
+    hl_hip: ServoPatch,
+    hl_knee: ServoPatch,
+    hr_hip: ServoPatch,
+    hr_knee: ServoPatch,
+}
+
+impl From<ServosPatch> for ServosConfig {
+    fn from(patch: ServosPatch) -> Self {
+        let d = ServosConfig::default();
+        ServosConfig {
+            fl_hip: patch.fl_hip.over(d.fl_hip),
+            fl_knee: patch.fl_knee.over(d.fl_knee),
+            fr_hip: patch.fr_hip.over(d.fr_hip),
+            fr_knee: patch.fr_knee.over(d.fr_knee),
+            hl_hip: patch.hl_hip.over(d.hl_hip),
+            hl_knee: patch.hl_knee.over(d.hl_knee),
+            hr_hip: patch.hr_hip.over(d.hr_hip),
+            hr_knee: patch.hr_knee.over(d.hr_knee),
+        }
+    }
+}
+
 /// The eight servos, in PCA9685 channel order 0 to 7.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(from = "ServosPatch")]
 pub struct ServosConfig {
     pub fl_hip: ServoConfig,
     pub fl_knee: ServoConfig,
@@ -75,11 +131,6 @@ impl Default for ServosConfig {
         }
     }
 }
-
-/// Config key of each channel, in channel order.
-pub const SERVO_KEYS: [&str; 8] = [
-    "fl_hip", "fl_knee", "fr_hip", "fr_knee", "hl_hip", "hl_knee", "hr_hip", "hr_knee",
-];
 
 impl ServosConfig {
     /// The servos in channel order.

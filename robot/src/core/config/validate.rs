@@ -1,6 +1,5 @@
 //! Range checks for every configuration value, each naming its key.
 
-use super::servos::SERVO_KEYS;
 use super::{ConfigError, ControlConfig, ServoConfig};
 use stoch_protocol::setpoint::range::HEIGHT_M;
 use stoch_protocol::Gait;
@@ -122,7 +121,11 @@ pub(super) fn control(config: &ControlConfig, prefix: &str) -> Check {
         "Hz",
     )?;
 
-    for (name, servo) in SERVO_KEYS.iter().zip(config.servos.in_channel_order()) {
+    for (name, servo) in stoch_protocol::Joint::ALL
+        .map(|j| j.config_key())
+        .iter()
+        .zip(config.servos.in_channel_order())
+    {
         servo_config(&key(&format!("servos.{name}")), servo)?;
     }
     for gait in Gait::ALL {
@@ -189,7 +192,11 @@ fn gait_config(key: &str, config: &ControlConfig, gait: Gait) -> Check {
         3.0,
         "Hz (at least the lower bound)",
     )?;
-    for (leg, paths) in ["fl", "fr", "hl", "hr"].iter().zip(gc.legs.in_leg_order()) {
+    for (leg, paths) in stoch_protocol::Leg::ALL
+        .map(stoch_protocol::Leg::name)
+        .iter()
+        .zip(gc.legs.in_leg_order())
+    {
         if let Some(p) = paths {
             all_finite(&field(&format!("legs.{leg}.weights_x")), &p.weights_x)?;
             all_finite(&field(&format!("legs.{leg}.weights_y")), &p.weights_y)?;

@@ -1,0 +1,285 @@
+//! What one run of the gait report measures, from the ground truth of every tick.
+
+use super::rig::TickSample;
+use serde::Serialize;
+use stoch_hardware::JOINT_COUNT;
+
+/// Below this hip height the robot has fallen (standing is 0.20 m; a folded robot is ~0.08 m).
+pub const FALL_HEIGHT_M: f64 = 0.10;
+/// Tilt past this is a fall.
+pub const FALL_TILT_RAD: f64 = std::f64::consts::FRAC_PI_4;
+/// Trace points kept per second for the plots.
+const TRACE_HZ: f64 = 10.0;
+/// A touchdown counts for the footfall order only after the foot was off the ground this many
+/// ticks (60 ms at 50 Hz): a foot that bounces on landing touches down once, not three times.
+const AIRBORNE_TICKS: usize = 3;
+
+/// Per-tick accumulation, over the whole run (falls) and over the steady window (the rest).
+#[derive(Debug, Default)]
+pub struct Accumulator {
+    frequency_hz: f64,
+    window_start_s: f64,
+    total_mass_kg: f64,
+    gravity_m_s2: f64,
+    fell_at_s: Option<f64>,
+    fall_reason: Option<&'static str>,
+    first: Option<TickSample>,
+    last: Option<TickSample>,
+    n: usize,
+    forward_sum: f64,
+    lateral_sum: f64,
+    roll_sq: f64,
+    pitch_sq: f64,
+    roll_max: f64,
+    pitch_max: f64,
+    height_sum: f64,
+    height_min: f64,
+    contact_ticks: [usize; 4],
+    slip_sum: f64,
+    slip_n: usize,
+    saturated: usize,
+    peak_speed: f64,
+    peak_commanded_speed: f64,
+    previous_commanded: Option<[f64; JOINT_COUNT]>,
+    airborne_ticks: [usize; 4],
+    tracking_sq: f64,
+    tracking_n: usize,
+    power_sum: f64,
+    yaw_unwrapped: f64,
+    previous_yaw: Option<f64>,
+    previous_contact: [bool; 4],
+    touchdowns: [Vec<f64>; 4],
+    faults: Vec<String>,
+    pub trace: Vec<TracePoint>,
+}
+
+/// A point of a run's trajectory, for the plots.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TracePoint {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub roll_deg: f64,
+    pub pitch_deg: f64,
+}
+
+/// What the report says about one run.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RunMetrics {
+    pub forward_speed_m_s: f64,
+    pub lateral_speed_m_s: f64,
+    pub yaw_rate_rad_s: f64,
+    /// |mean velocity| (body frame: forward and lateral means) over |yaw rate|: the radius of
+    /// the circle the trunk's mean motion follows (null when the robot hardly turns). The mean
+    /// ground speed would count the trunk's sway within each stride as progress.
+    pub turning_radius_m: Option<f64>,
+    pub roll_rms_deg: f64,
+    pub roll_max_deg: f64,
+    pub pitch_rms_deg: f64,
+    pub pitch_max_deg: f64,
+    pub height_mean_m: f64,
+    pub height_min_m: f64,
+    pub fell: bool,
+    pub fall_reason: Option<&'static str>,
+    pub fall_time_s: Option<f64>,
+    /// Fraction of the window each foot is on the ground, FL FR HL HR.
+    pub duty_factor: [f64; 4],
+    /// Mean touchdown of each leg after FL's, in cycles (null: the leg never touched down).
+    pub touchdown_lag_cycles: [Option<f64>; 4],
+    /// Mean horizontal foot speed while on the ground.
+    pub foot_slip_m_s: f64,
+    /// Fraction of servo-ticks at the torque-speed limit.
+    pub torque_saturation: f64,
+    /// Peak measured joint speed (the plant: impacts and gravity can drive a joint past the
+    /// servo's no-load speed).
+    pub peak_joint_speed_deg_s: f64,
+    /// Peak speed of the joint commands the loop's limiter let through (tick to tick): what the
+    /// safety limiter bounds to the servo limit. The pulses round these to the PCA9685's counts
+    /// (0.8 to 0.9° each), which can add up to one count per tick at the servo.
+    pub peak_commanded_speed_deg_s: f64,
+    /// RMS of commanded minus measured joint angle.
+    pub tracking_rms_deg: f64,
+    /// Mean positive mechanical power over m·g·v (null when the robot hardly moves).
+    pub cost_of_transport: Option<f64>,
+    /// Every loop fault raised during the run (e.g. a stuck joint), once each.
+    pub faults: Vec<String>,
+}
+
+impl Accumulator {
+    pub fn new(frequency_hz: f64, window_start_s: f64, total_mass_kg: f64) -> Self {
+        Accumulator {
+            frequency_hz,
+            window_start_s,
+            total_mass_kg,
+            gravity_m_s2: 9.80665,
+            height_min: f64::INFINITY,
+            ..Accumulator::default()
+        }
+    }
+
+    pub fn add(&mut self, s: &TickSample) {
+        let truth = &s.truth;
+        for fault in s.record.status.faults.iter() {
+            let name = format!("{fault:?}");
+            if !self.faults.contains(&name) {
+                self.faults.push(name);
+            }
+        }
+        self.track_falls(s);
+        let yaw = truth.yaw_rad;
+        if let Some(previous) = self.previous_yaw {
+            self.yaw_unwrapped += stoch_protocol::angle::wrap_to_pi(yaw - previous);
+        }
+        self.previous_yaw = Some(yaw);
+        if self
+            .trace
+            .last()
+            .is_none_or(|p| s.time_s - p.t_s >= 1.0 / TRACE_HZ - 1e-9)
+        {
+            self.trace.push(TracePoint {
+                t_s: s.time_s,
+                x_m: truth.position_m[0],
+                y_m: truth.position_m[1],
+                roll_deg: truth.roll_rad.to_degrees(),
+                pitch_deg: truth.pitch_rad.to_degrees(),
+            });
+        }
+        if s.time_s < self.window_start_s {
+            self.previous_contact = truth.contacts;
+            return;
+        }
+        let mut sample = *s;
+        sample.truth.yaw_rad = self.yaw_unwrapped;
+        let last_time_s = self.last.map_or(s.time_s, |l| l.time_s);
+        self.first.get_or_insert(sample);
+        self.last = Some(sample);
+        self.n += 1;
+        let (sin, cos) = yaw.sin_cos();
+        let [vx, vy, _] = truth.velocity_m_s;
+        self.forward_sum += vx * cos + vy * sin;
+        self.lateral_sum += -vx * sin + vy * cos;
+        self.roll_sq += truth.roll_rad.powi(2);
+        self.pitch_sq += truth.pitch_rad.powi(2);
+        self.roll_max = self.roll_max.max(truth.roll_rad.abs());
+        self.pitch_max = self.pitch_max.max(truth.pitch_rad.abs());
+        self.height_sum += truth.position_m[2];
+        self.height_min = self.height_min.min(truth.position_m[2]);
+        for leg in 0..4 {
+            if truth.contacts[leg] {
+                self.contact_ticks[leg] += 1;
+                self.slip_sum += truth.foot_speed_m_s[leg];
+                self.slip_n += 1;
+                if !self.previous_contact[leg] && self.airborne_ticks[leg] >= AIRBORNE_TICKS {
+                    self.touchdowns[leg].push(s.time_s);
+                }
+                self.airborne_ticks[leg] = 0;
+            } else {
+                self.airborne_ticks[leg] += 1;
+            }
+        }
+        let commanded = s.record.joints.joints.map(|j| j.commanded_rad);
+        if let Some(previous) = self.previous_commanded {
+            let dt_s = (s.time_s - last_time_s).max(1e-6);
+            for (now, before) in commanded.iter().zip(previous) {
+                self.peak_commanded_speed =
+                    self.peak_commanded_speed.max((now - before).abs() / dt_s);
+            }
+        }
+        self.previous_commanded = Some(commanded);
+        self.previous_contact = truth.contacts;
+        for joint in 0..JOINT_COUNT {
+            self.saturated += usize::from(truth.saturated[joint]);
+            self.peak_speed = self.peak_speed.max(s.joint_speed_rad_s[joint].abs());
+            if let Some(target) = s.commanded_rad[joint] {
+                self.tracking_sq += (target - s.joint_rad[joint]).powi(2);
+                self.tracking_n += 1;
+            }
+            self.power_sum += (truth.torque_n_m[joint] * s.joint_speed_rad_s[joint]).max(0.0);
+        }
+    }
+
+    fn track_falls(&mut self, s: &TickSample) {
+        if self.fell_at_s.is_some() {
+            return;
+        }
+        let truth = &s.truth;
+        let reason = if truth.position_m[2] < FALL_HEIGHT_M {
+            Some("trunk low")
+        } else if truth.roll_rad.abs() > FALL_TILT_RAD || truth.pitch_rad.abs() > FALL_TILT_RAD {
+            Some("tilt past 45 degrees")
+        } else if truth.trunk_contact {
+            Some("trunk touched the ground")
+        } else {
+            None
+        };
+        if reason.is_some() {
+            self.fell_at_s = Some(s.time_s);
+            self.fall_reason = reason;
+        }
+    }
+
+    /// Mean lag of each leg's touchdowns after the latest FL touchdown before them, in cycles.
+    fn touchdown_lags(&self) -> [Option<f64>; 4] {
+        let period_s = 1.0 / self.frequency_hz.max(1e-6);
+        let fl = &self.touchdowns[0];
+        core::array::from_fn(|leg| {
+            let (mut sin, mut cos, mut n) = (0.0, 0.0, 0);
+            for &t in &self.touchdowns[leg] {
+                let Some(&t0) = fl.iter().rev().find(|&&t0| t0 <= t) else {
+                    continue;
+                };
+                let angle = std::f64::consts::TAU * (t - t0) / period_s;
+                sin += angle.sin();
+                cos += angle.cos();
+                n += 1;
+            }
+            (n > 0).then(|| (sin.atan2(cos) / std::f64::consts::TAU).rem_euclid(1.0))
+        })
+    }
+
+    pub fn finish(&self) -> RunMetrics {
+        let n = self.n.max(1) as f64;
+        let (Some(first), Some(last)) = (self.first, self.last) else {
+            return RunMetrics {
+                fell: self.fell_at_s.is_some(),
+                fall_reason: self.fall_reason,
+                fall_time_s: self.fell_at_s,
+                faults: self.faults.clone(),
+                ..RunMetrics::default()
+            };
+        };
+        let span_s = (last.time_s - first.time_s).max(1e-6);
+        let yaw_rate = (last.truth.yaw_rad - first.truth.yaw_rad) / span_s;
+        let forward = self.forward_sum / n;
+        let mean_speed = forward.hypot(self.lateral_sum / n);
+        let cot = (forward.abs() > 0.02).then(|| {
+            (self.power_sum / n) / (self.total_mass_kg * self.gravity_m_s2 * forward.abs())
+        });
+        RunMetrics {
+            forward_speed_m_s: forward,
+            lateral_speed_m_s: self.lateral_sum / n,
+            yaw_rate_rad_s: yaw_rate,
+            turning_radius_m: (yaw_rate.abs() > 0.05).then(|| mean_speed / yaw_rate.abs()),
+            roll_rms_deg: (self.roll_sq / n).sqrt().to_degrees(),
+            roll_max_deg: self.roll_max.to_degrees(),
+            pitch_rms_deg: (self.pitch_sq / n).sqrt().to_degrees(),
+            pitch_max_deg: self.pitch_max.to_degrees(),
+            height_mean_m: self.height_sum / n,
+            height_min_m: self.height_min,
+            fell: self.fell_at_s.is_some(),
+            fall_reason: self.fall_reason,
+            fall_time_s: self.fell_at_s,
+            duty_factor: self.contact_ticks.map(|c| c as f64 / n),
+            touchdown_lag_cycles: self.touchdown_lags(),
+            foot_slip_m_s: self.slip_sum / self.slip_n.max(1) as f64,
+            torque_saturation: self.saturated as f64 / (n * JOINT_COUNT as f64),
+            peak_joint_speed_deg_s: self.peak_speed.to_degrees(),
+            peak_commanded_speed_deg_s: self.peak_commanded_speed.to_degrees(),
+            tracking_rms_deg: (self.tracking_sq / self.tracking_n.max(1) as f64)
+                .sqrt()
+                .to_degrees(),
+            cost_of_transport: cot,
+            faults: self.faults.clone(),
+        }
+    }
+}
