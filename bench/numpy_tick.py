@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""The Stoch control tick in Python with numpy, for `stoch-robot bench tick`.
+"""The Stoch control tick in Python with numpy, for `stoch-bench tick`.
 
-This is the four-leg tick of DESIGN.md section 4 written the way the Stoch group's own Python
+This is the four-leg tick of docs/control-law.md written the way the Stoch group's own Python
 controller is written: numpy arrays per leg and a numpy CPG, one call per tick. Per tick:
 
 - CPG: four phase oscillators with all-to-all coupling K sin(phi_j - phi_i - (Phi_j - Phi_i)),
@@ -33,7 +33,8 @@ except ImportError as error:  # the bench reports this and leaves the ratio unkn
 
 TAU = 2.0 * np.pi
 
-# DESIGN.md 4.7 gains, 4.4 geometry and limits, 4.5 trot, robot/default-config.toml servos.
+# docs/control-law.md: default gains, geometry and limits, the trot of the gait table;
+# robot/default-config.toml servos.
 K_COUPLING = 2.0
 A_OMEGA = 1.25
 A_OFFSET = 1.25
@@ -48,7 +49,7 @@ KNEE_RANGE = np.deg2rad(70.0)
 MAX_SPEED = np.deg2rad(461.0)
 TROT_OFFSETS = np.array([0.0, 0.5, 0.5, 0.0]) * TAU
 W_X = np.array([0.0, 0.0638, 0.0173, 0.0045, -0.0075, 0.0015])
-W_Y = np.array([-0.2, -0.002, -0.0149, -0.0013, -0.0046, -0.0029])
+W_Y = np.array([-0.20342, 0.00231, -0.0108, -0.00572, -0.00242, 0.00156])
 HIP_SERVO = (1500.0, 5.925925925925926, 700.0, 2300.0)  # neutral, us/deg, min, max
 KNEE_SERVO = (1500.0, 5.555555555555555, 1000.0, 2000.0)
 DIRECTIONS = [(1.0, 1.0), (-1.0, -1.0), (1.0, 1.0), (-1.0, -1.0)]  # FL, FR, HL, HR
