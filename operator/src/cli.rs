@@ -7,6 +7,8 @@ use std::time::Duration;
 use anyhow::{anyhow, Result};
 use clap::{Args, Parser, Subcommand};
 
+use crate::config::OperatorConfig;
+#[cfg(feature = "demo")]
 use crate::demo::{run_demo, DemoOptions};
 use crate::hold::{hold, HoldOptions};
 use crate::link::FindError;
@@ -68,6 +70,10 @@ pub struct CommonArgs {
     /// Heartbeat rate of the dashboard and `hold`, 10 to 20 Hz
     #[arg(long, value_name = "HZ", default_value_t = 10.0, global = true)]
     pub heartbeat_hz: f64,
+    /// Operator configuration (TOML): the dashboard's `[gamepad]` mapping
+    /// [default: operator/default-config.toml's values]
+    #[arg(long, value_name = "FILE", global = true)]
+    pub config: Option<PathBuf>,
     /// Log to this file (the dashboard logs to a file in the temporary directory by default)
     #[arg(long, value_name = "FILE", global = true)]
     pub log_file: Option<PathBuf>,
@@ -97,7 +103,7 @@ pub enum Cmd {
         /// One JSON object a line: {"key", "topic", "message"}
         #[arg(long)]
         json: bool,
-        /// Topics: joints, cpg, imu, limits, loop, telemetry, status, events [default: all]
+        /// Topics: joints, cpg, imu, limits, loop, body, telemetry, status, events [default: all]
         topics: Vec<String>,
         /// Seconds to wait for a robot when --robot is not given
         #[arg(long, value_name = "S", default_value_t = 3.0)]
@@ -124,6 +130,7 @@ pub enum Cmd {
     /// Make a CA and the robot's, operators' and viewers' TLS certificates (for robot-mtls.json5)
     GenCerts(crate::certs::GenCertsArgs),
     /// Start a simulated robot in this process on loopback and open the dashboard on it
+    #[cfg(feature = "demo")]
     Demo {
         /// Port the simulated robot listens on (127.0.0.1)
         #[arg(long, value_name = "PORT", default_value_t = 7447)]
@@ -134,13 +141,39 @@ pub enum Cmd {
         /// Robot configuration file (TOML) for the simulated robot [default: the defaults]
         #[arg(long, value_name = "FILE")]
         robot_config: Option<PathBuf>,
+        /// Run the simulated robot on the kinematic plant (servo models on a fixed body) instead
+        /// of the physics plant (a robot that walks)
+        #[arg(long)]
+        kinematic: bool,
+        /// Also serve the robot to Foxglove, view only, on this WebSocket port (default 8765)
+        #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
+        foxglove: Option<u16>,
+    },
+    /// Not in this build: the operator was built without the `demo` feature. Kept, hidden, so
+    /// that `stoch-operator demo` says why instead of "unrecognized subcommand".
+    #[cfg(not(feature = "demo"))]
+    #[command(hide = true)]
+    Demo {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
+    Foxglove(crate::foxglove::cli::FoxgloveArgs),
+    /// Fetch the robot's flight recording (its last minute of loop inputs and outputs) and
+    /// write it to a file; `stoch-robot replay FILE` re-runs and checks it
+    FetchRecording {
+        /// Output file [default: <robot>-<UTC time>.stochrec in the current folder]
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Seconds to wait for the robot, and again for its answer
+        #[arg(long, value_name = "S", default_value_t = 5.0)]
+        timeout: f64,
     },
     /// Record telemetry, status and events to an MCAP file (opens in Foxglove)
     Record {
         /// Output file, e.g. run.mcap
         #[arg(long, value_name = "FILE.mcap")]
         out: PathBuf,
-        /// Stop after this many seconds [default: at Ctrl-C]
+        /// Stop after this many seconds [default: at Ctrl-C, SIGTERM or SIGHUP]
         #[arg(long, value_name = "N")]
         seconds: Option<f64>,
         /// Seconds to wait for a robot when --robot is not given
@@ -184,9 +217,10 @@ fn init_logging(common: &CommonArgs, dashboard: bool) -> Result<()> {
     use tracing::level_filters::LevelFilter;
     use tracing_subscriber::layer::SubscriberExt;
     use tracing_subscriber::util::SubscriberInitExt;
-    // Zenoh's own warnings (e.g. about scouting) mean little to an operator: only with -v.
+    // Zenoh's own messages (scouting warnings, transport dumps when a link is refused) mean
+    // little to an operator: only with -v. A refused link becomes a sentence in the error.
     let (ours, zenoh) = match common.verbose {
-        0 => (LevelFilter::WARN, LevelFilter::ERROR),
+        0 => (LevelFilter::WARN, LevelFilter::OFF),
         1 => (LevelFilter::INFO, LevelFilter::WARN),
         _ => (LevelFilter::DEBUG, LevelFilter::DEBUG),
     };
@@ -201,7 +235,8 @@ fn init_logging(common: &CommonArgs, dashboard: bool) -> Result<()> {
         (None, true) => Some(&default_file),
         (None, false) => None,
     };
-    let registry = tracing_subscriber::registry().with(filter);
+    use tracing_subscriber::Layer;
+    let registry = tracing_subscriber::registry().with(crate::refusals::RefusalCounter);
     match file {
         Some(path) => {
             let f = std::fs::OpenOptions::new()
@@ -211,11 +246,16 @@ fn init_logging(common: &CommonArgs, dashboard: bool) -> Result<()> {
                 .map_err(|e| anyhow!("--log-file: could not open {}: {e}", path.display()))?;
             let layer = tracing_subscriber::fmt::layer()
                 .with_ansi(false)
-                .with_writer(std::sync::Mutex::new(f));
+                .with_writer(std::sync::Mutex::new(f))
+                .with_filter(filter);
             registry.with(layer).init();
         }
         None => registry
-            .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr))
+            .with(
+                tracing_subscriber::fmt::layer()
+                    .with_writer(std::io::stderr)
+                    .with_filter(filter),
+            )
             .init(),
     }
     Ok(())
@@ -236,6 +276,14 @@ fn code_of(e: &anyhow::Error) -> u8 {
     }
 }
 
+/// Prints the one-sentence error, with what a refused link most likely means if there was one.
+fn report_error(message: &str) {
+    match crate::refusals::hint() {
+        Some(hint) => eprintln!("error: {message} ({hint})"),
+        None => eprintln!("error: {message}"),
+    }
+}
+
 /// Runs a parsed command line; returns the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
     let dashboard = matches!(
@@ -249,7 +297,7 @@ pub fn run(cli: Cli) -> ExitCode {
     match dispatch(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            report_error(&format!("{e:#}"));
             ExitCode::from(code_of(&e))
         }
     }
@@ -264,26 +312,39 @@ fn dispatch(cli: Cli) -> Result<u8> {
             let mut options = DashboardOptions::new(session);
             options.robot = robot;
             options.heartbeat_hz = common.heartbeat_hz;
+            options.gamepad = OperatorConfig::load(common.config.as_deref())?.gamepad;
             if let Some(op) = common.operator {
                 options.operator = op;
             }
             run_dashboard(options)?;
             Ok(0)
         }
+        #[cfg(not(feature = "demo"))]
+        Cmd::Demo { .. } => Err(anyhow!(
+            "this stoch-operator was built without the `demo` feature (it links no robot); \
+             build it with the default features: cargo run --release -p stoch-operator -- demo"
+        )),
+        #[cfg(feature = "demo")]
         Cmd::Demo {
             port,
             robot_id,
             robot_config,
+            kinematic,
+            foxglove,
         } => {
             let mut options = DemoOptions::new(port, robot_id);
             options.robot_config = robot_config;
+            options.kinematic = kinematic;
+            options.foxglove_port = foxglove;
             options.heartbeat_hz = common.heartbeat_hz;
+            options.gamepad = OperatorConfig::load(common.config.as_deref())?.gamepad;
             if let Some(op) = common.operator {
                 options.operator = Some(op);
             }
             run_demo(options)?;
             Ok(0)
         }
+        Cmd::Foxglove(args) => crate::foxglove::cli::run(&args, &common),
         Cmd::GenCerts(args) => {
             if common.operator.is_some() {
                 return Err(anyhow!(
@@ -306,6 +367,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 value,
                 timeout: seconds("--timeout", timeout)?,
                 local_check: !no_local_check,
+                operator: common.operator.clone(),
             };
             match runtime()?.block_on(send(&options)) {
                 Ok(line) => {
@@ -313,7 +375,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
                     Ok(0)
                 }
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    report_error(&e.to_string());
                     Ok(e.exit_code())
                 }
             }
@@ -334,8 +396,12 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 timeout: seconds("--timeout", timeout)?,
                 duration: secs.map(|s| seconds("--seconds", s)).transpose()?,
             };
-            let stop = crate::tui::shell::stop_requested();
-            runtime()?.block_on(hold(&options, &mut std::io::stdout(), stop))?;
+            let runtime = runtime()?;
+            let stop = {
+                let _inside = runtime.enter();
+                crate::signals::stop_requested()
+            };
+            runtime.block_on(hold(&options, &mut std::io::stdout(), stop))?;
             Ok(0)
         }
         Cmd::Watch {
@@ -356,6 +422,23 @@ fn dispatch(cli: Cli) -> Result<u8> {
             };
             let mut out = std::io::stdout();
             runtime()?.block_on(watch(&options, &mut out))?;
+            Ok(0)
+        }
+        Cmd::FetchRecording { out, timeout } => {
+            let options = crate::fetch_recording::FetchOptions {
+                session,
+                robot,
+                out,
+                timeout: seconds("--timeout", timeout)?,
+            };
+            let (path, bytes) =
+                runtime()?.block_on(crate::fetch_recording::fetch_recording(&options))?;
+            println!(
+                "wrote the robot's flight recording ({bytes} bytes) to {}; check it with \
+                 stoch-robot replay {}",
+                path.display(),
+                path.display()
+            );
             Ok(0)
         }
         Cmd::Record {

@@ -4,6 +4,7 @@
 
 use anyhow::{Context, Result};
 use std::path::PathBuf;
+use stoch_hardware::config::PlantKind;
 use stoch_hardware::HardwareKind;
 use stoch_robot::config::RobotConfig;
 use stoch_robot::launch;
@@ -18,6 +19,12 @@ pub struct DemoOptions {
     pub robot_config: Option<PathBuf>,
     pub operator: Option<String>,
     pub heartbeat_hz: f64,
+    /// Run on the kinematic plant (servo models on a fixed body) instead of the physics plant.
+    pub kinematic: bool,
+    /// The dashboard's gamepad mapping (`--config`).
+    pub gamepad: crate::gamepad::GamepadConfig,
+    /// Also serve the robot to Foxglove (view only) on this WebSocket port.
+    pub foxglove_port: Option<u16>,
 }
 
 impl DemoOptions {
@@ -28,22 +35,29 @@ impl DemoOptions {
             robot_config: None,
             operator: None,
             heartbeat_hz: 10.0,
+            kinematic: false,
+            gamepad: crate::gamepad::GamepadConfig::default(),
+            foxglove_port: None,
         }
     }
 
-    /// The simulated robot's configuration: the file's (or the defaults), on loopback only.
+    /// The simulated robot's configuration: the file's (or the defaults), on loopback only, on the
+    /// physics plant (a robot that walks, turns and falls) unless `kinematic`.
     pub fn robot_config(&self) -> Result<RobotConfig> {
         let mut config = match &self.robot_config {
             Some(path) => RobotConfig::load(path)?,
             None => RobotConfig::default(),
         };
         config.robot_id = self.robot_id.clone();
-        config.zenoh.listen = vec![self.endpoint()];
+        config.zenoh.listen_only(vec![self.endpoint()]);
         config.zenoh.connect.clear();
-        config.zenoh.multicast_scouting = false;
-        config.zenoh.gossip_scouting = false;
         // A laptop demo needs no real-time priority; the loop still runs at its rate.
         config.realtime.enabled = false;
+        config.hardware.sim.plant = if self.kinematic {
+            PlantKind::Kinematic
+        } else {
+            PlantKind::Physics
+        };
         Ok(config)
     }
 
@@ -59,9 +73,14 @@ pub fn run_demo(options: DemoOptions) -> Result<()> {
     let robot = launch::launch(&config, HardwareKind::Sim, hardware).with_context(|| {
         format!("cannot start the simulated robot on {} (is a robot already listening there? pass --port)", options.endpoint())
     })?;
+    if let Some(port) = options.foxglove_port {
+        let session = SessionOptions::loopback(options.endpoint());
+        crate::foxglove::cli::spawn_view_only(session, options.robot_id.clone(), port);
+    }
     let mut dashboard = DashboardOptions::new(SessionOptions::loopback(options.endpoint()));
     dashboard.robot = Some(options.robot_id.clone());
     dashboard.heartbeat_hz = options.heartbeat_hz;
+    dashboard.gamepad = options.gamepad.clone();
     if let Some(operator) = options.operator.clone() {
         dashboard.operator = operator;
     }

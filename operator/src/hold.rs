@@ -3,20 +3,27 @@
 //! `--heartbeat-hz` until stopped; with `--walk` it asks the robot to walk once the robot follows
 //! it. It prints one line when it holds the robot. When it stops, the token goes away and the
 //! robot's watchdog stops and stands it.
+//!
+//! Like the dashboard, its heartbeats are handed over by its own loop ([`Beat::run`]) to a
+//! publisher thread, one when the previous one went out: a stalled loop or a stalled publish
+//! stops them.
 
 use std::future::Future;
 use std::io::Write;
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
-use stoch_protocol::{Command, EventKind, Keys, Message, Mode, RobotMode, Status, Watchdog};
-use tokio::sync::{mpsc, watch};
+use stoch_protocol::{
+    Command, EventKind, Heartbeat, Keys, Message, Mode, RobotMode, Status, Watchdog,
+};
+use tokio::sync::mpsc;
 use tokio::time::Instant;
 use zenoh::Session;
 
-use crate::link::{declare_operator_token, find_robot, publish, subscribe_status_and_events};
+use crate::link::{declare_operator_token, find_robot, subscribe_status_and_events};
 use crate::session::SessionOptions;
-use crate::tui::shell::heartbeat_loop;
+use crate::tui::lane::{zenoh_publisher, Lanes, Published};
+use crate::tui::outbox::{HeartbeatClock, Outbox};
 use crate::tui::HEARTBEAT_HZ;
 
 /// Options of `hold`.
@@ -50,12 +57,89 @@ impl HoldOptions {
     }
 }
 
-/// Aborts the heartbeat task when dropped, whichever way `hold` ends.
-struct AbortOnDrop(tokio::task::JoinHandle<()>);
+/// `hold`'s loop: on each of its ticks it hands a heartbeat to the publisher thread, when the
+/// previous one went out.
+pub struct Beat {
+    robot: String,
+    operator: String,
+    clock: HeartbeatClock,
+    outbox: Outbox,
+    lanes: Lanes,
+    reports: mpsc::UnboundedReceiver<Published>,
+    ticks: tokio::time::Interval,
+    start: Instant,
+}
 
-impl Drop for AbortOnDrop {
-    fn drop(&mut self) {
-        self.0.abort();
+impl Beat {
+    /// Heartbeats as `operator` to `robot` at `hz`, published on `session`.
+    pub fn new(session: &Session, robot: &str, operator: &str, hz: f64) -> Result<Beat> {
+        let (report_tx, reports) = mpsc::unbounded_channel();
+        let publisher = zenoh_publisher(
+            session.clone(),
+            tokio::runtime::Handle::current(),
+            operator.to_string(),
+        );
+        let clock = HeartbeatClock::new(hz);
+        let mut ticks = tokio::time::interval(clock.period);
+        ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        Ok(Beat {
+            robot: robot.to_string(),
+            operator: operator.to_string(),
+            clock,
+            outbox: Outbox::default(),
+            lanes: Lanes::spawn(publisher, report_tx)?,
+            reports,
+            ticks,
+            start: Instant::now(),
+        })
+    }
+
+    fn now(&self) -> Duration {
+        self.start.elapsed()
+    }
+
+    /// Queues a command (after the heartbeat in flight, if any).
+    pub fn send(&mut self, command: Command) {
+        let now = self.now();
+        self.outbox.push(&self.robot, command, now);
+    }
+
+    /// Runs `work` to its end, turning the loop (and so heartbeating) meanwhile.
+    pub async fn run<F: Future>(&mut self, work: F) -> F::Output {
+        tokio::pin!(work);
+        loop {
+            let now = self.now();
+            self.lanes.pump(&mut self.outbox, now);
+            tokio::select! {
+                out = &mut work => return out,
+                _ = self.ticks.tick() => self.turn(),
+                Some(done) = self.reports.recv() => {
+                    let now = self.now();
+                    self.outbox.done(done.lane, done.id, done.error, now);
+                }
+            }
+            for notice in self.outbox.take_notices() {
+                tracing::warn!("{notice}");
+            }
+        }
+    }
+
+    fn turn(&mut self) {
+        let now = self.now();
+        self.outbox.tick(now);
+        if self.clock.due(now) && self.outbox.heartbeat_idle() {
+            let heartbeat = Heartbeat {
+                operator: self.operator.clone(),
+                seq: self.clock.seq,
+            };
+            let deadline = self.clock.deadline(now);
+            if self
+                .outbox
+                .offer_heartbeat(&self.robot, heartbeat, deadline)
+            {
+                self.clock.sent(now);
+            }
+        }
     }
 }
 
@@ -84,31 +168,24 @@ async fn hold_on(
     let keys = Keys::new(&robot)?;
     let (subscriptions, mut messages) = subscribe_status_and_events(session, &keys).await?;
     let _token = declare_operator_token(session, &keys, &options.operator).await?;
-    let (_robot_tx, robot_rx) = watch::channel(Some(robot.clone()));
-    let _heartbeat = AbortOnDrop(tokio::spawn(heartbeat_loop(
-        session.clone(),
-        options.operator.clone(),
-        options.heartbeat_hz,
-        robot_rx,
-        |e| tracing::warn!("{e}"),
-    )));
+    let mut beat = Beat::new(session, &robot, &options.operator, options.heartbeat_hz)?;
     let wait = Wait {
         robot: &robot,
         timeout: options.timeout,
     };
     let op = options.operator.as_str();
-    wait.status(&mut messages, "follow this operator", None, |s| {
+    let follows = wait.status(&mut messages, "follow this operator", None, |s| {
         s.watchdog == Watchdog::Ok && s.active_operator.as_deref() == Some(op)
-    })
-    .await?;
+    });
+    beat.run(follows).await?;
     if options.walk {
         let walk = Command::Mode(Mode::Walk);
-        publish(session, &keys, &walk).await?;
         let refused = Some(walk.kind().suffix());
-        wait.status(&mut messages, "walk", refused, |s| {
+        beat.send(walk);
+        let walking = wait.status(&mut messages, "walk", refused, |s| {
             s.mode == RobotMode::Walk
-        })
-        .await?;
+        });
+        beat.run(walking).await?;
     }
     // Nothing more to read: a frozen or slow holder should cost the robot nothing.
     drop(subscriptions);
@@ -119,13 +196,16 @@ async fn hold_on(
         options.heartbeat_hz
     )?;
     out.flush()?;
-    match options.duration {
-        Some(d) => tokio::select! {
-            _ = tokio::time::sleep(d) => {}
-            _ = stop => {}
-        },
-        None => stop.await,
-    }
+    let until_stopped = async {
+        match options.duration {
+            Some(d) => tokio::select! {
+                _ = tokio::time::sleep(d) => {}
+                _ = stop => {}
+            },
+            None => stop.await,
+        }
+    };
+    beat.run(until_stopped).await;
     Ok(())
 }
 

@@ -2,19 +2,27 @@
 //! [`watch`], [`record`]) and what they share: the zenoh session ([`session`]) and the wire
 //! helpers ([`link`]). Keys, payloads and codecs all come from `stoch-protocol`.
 //!
-//! The `demo` subcommand starts a simulated robot in-process and then calls
-//! [`tui::run_dashboard`] (or [`tui::dashboard`] from async code) with
-//! [`session::SessionOptions::loopback`].
+//! The `demo` subcommand (cargo feature `demo`, on by default) starts a simulated robot
+//! in-process and then calls [`tui::run_dashboard`] (or [`tui::dashboard`] from async code) with
+//! [`session::SessionOptions::loopback`]. It is the only part of the operator that links the
+//! robot and hardware crates; everything else speaks to a robot through `stoch-protocol` only.
 
 pub mod certs;
 pub mod cli;
+pub mod config;
+#[cfg(feature = "demo")]
 pub mod demo;
+pub mod fetch_recording;
+pub mod foxglove;
+pub mod gamepad;
 pub mod hold;
 pub mod link;
 pub mod record;
+pub mod refusals;
 pub mod schemas;
 pub mod send;
 pub mod session;
+pub mod signals;
 pub mod tui;
 pub mod watch;
 
@@ -38,5 +46,6 @@ pub fn event_kind_name(k: EventKind) -> &'static str {
         EventKind::Watchdog => "watchdog",
         EventKind::Operator => "operator",
         EventKind::Notice => "notice",
+        EventKind::Control => "control",
     }
 }

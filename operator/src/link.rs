@@ -65,19 +65,34 @@ pub async fn declare_operator_token(
         })
 }
 
-/// Publishes one command in postcard, with its encoding string. Commands block rather than
-/// drop when zenoh's queue is full (zenoh's default for a put drops after 1 ms, which lost
-/// commands on a loaded machine), and go out at once rather than batched.
+/// Publishes one command in postcard, with its encoding string and the protocol's quality of
+/// service for its key (`stoch_protocol::qos`): `cmd/mode` (e-stop) at the highest priority,
+/// the others just below, all express and blocking rather than dropped when zenoh's queue is
+/// full (zenoh's default for a put drops after 1 ms, which lost commands on a loaded machine).
 pub async fn publish(session: &Session, keys: &Keys, command: &Command) -> Result<()> {
+    publish_as(session, keys, command, None).await
+}
+
+/// [`publish`], naming `sender` (an operator id) in the sample's attachment, as PROTOCOL.md
+/// ("Who sent a command") asks of an operator: the robot obeys only its holder's commands.
+pub async fn publish_as(
+    session: &Session,
+    keys: &Keys,
+    command: &Command,
+    sender: Option<&str>,
+) -> Result<()> {
     let bytes = command
         .encode(Format::Postcard)
         .map_err(|e| zerr("could not encode the command", e))?;
     let key = keys.cmd(command.kind());
+    let qos = stoch_protocol::Qos::of_command(command.kind());
     session
         .put(&key, bytes)
         .encoding(command.encoding(Format::Postcard))
-        .congestion_control(zenoh::qos::CongestionControl::Block)
-        .express(true)
+        .priority(stoch_protocol::zenoh_qos::priority(qos))
+        .congestion_control(stoch_protocol::zenoh_qos::congestion(qos))
+        .express(qos.express)
+        .attachment(sender.map(stoch_protocol::sender_attachment))
         .await
         .map_err(|e| zerr(&format!("could not publish on {key}"), e))
 }

@@ -6,6 +6,12 @@
 //! time (ns since the Unix epoch) and `publish_time` the frame's `stamp_ns` (the robot's
 //! monotonic clock). Progress goes to stderr once a second; Ctrl-C, `--seconds` or the end of
 //! the input all finish the file properly (summary and footer written).
+//!
+//! With the robot's model (from its `info`), the file also holds the 3D view the live bridge
+//! serves, from the same code ([`crate::foxglove::SceneBuilder`]): `viz/transforms`
+//! (`foxglove.FrameTransforms`) and `viz/scene` (`foxglove.SceneUpdate`), protobuf with their
+//! schemas, stamped like the bridge (the robot's tick times on the Unix epoch), so a recording
+//! replays in Foxglove's 3D panel. A robot that does not answer `info` is recorded without them.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -14,10 +20,13 @@ use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use anyhow::{anyhow, Context, Result};
-use stoch_protocol::{Keys, Message};
+use stoch_protocol::Keys;
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 
+use foxglove::Encode;
+
+use crate::foxglove::{SceneBuilder, SCENE_TOPIC, TRANSFORMS_TOPIC};
 use crate::link::{find_robot, subscribe_robot, Incoming};
 use crate::schemas::json_schema;
 use crate::session::SessionOptions;
@@ -66,6 +75,53 @@ pub struct McapRecorder {
     writer: mcap::Writer<BufWriter<File>>,
     channels: HashMap<&'static str, (u16, u32)>,
     summary: RecordSummary,
+    scene: Option<SceneChannels>,
+}
+
+/// The 3D channels and the builder that fills them.
+struct SceneChannels {
+    builder: SceneBuilder,
+    transforms: (u16, u32),
+    scene: (u16, u32),
+}
+
+/// Declares a protobuf channel of a Foxglove well-known type.
+fn protobuf_channel<T: Encode>(
+    writer: &mut mcap::Writer<BufWriter<File>>,
+    topic: &str,
+) -> Result<u16> {
+    let schema = T::get_schema().ok_or_else(|| anyhow!("no schema for {topic}"))?;
+    let mcap_err = |e: mcap::McapError| anyhow!("MCAP {topic}: {e}");
+    let id = writer
+        .add_schema(&schema.name, &schema.encoding, &schema.data)
+        .map_err(mcap_err)?;
+    writer
+        .add_channel(id, topic, &T::get_message_encoding(), &BTreeMap::new())
+        .map_err(mcap_err)
+}
+
+/// Writes one message on a known channel and counts it.
+fn write_encoded<T: Encode>(
+    writer: &mut mcap::Writer<BufWriter<File>>,
+    (channel_id, sequence): &mut (u16, u32),
+    message: &T,
+    log_time_ns: u64,
+    publish_time_ns: u64,
+) -> Result<()> {
+    let mut data = Vec::with_capacity(message.encoded_len().unwrap_or(1024));
+    message
+        .encode(&mut data)
+        .map_err(|e| anyhow!("could not encode a Foxglove message: {e}"))?;
+    let header = mcap::records::MessageHeader {
+        channel_id: *channel_id,
+        sequence: *sequence,
+        log_time: log_time_ns,
+        publish_time: publish_time_ns,
+    };
+    *sequence = sequence.wrapping_add(1);
+    writer
+        .write_to_known_channel(&header, &data)
+        .map_err(|e| anyhow!("could not write to the MCAP file: {e}"))
 }
 
 impl McapRecorder {
@@ -102,11 +158,28 @@ impl McapRecorder {
                 robot: robot.to_string(),
                 counts: TOPICS.iter().map(|t| (*t, 0)).collect(),
             },
+            scene: None,
         })
+    }
+
+    /// Also writes the 3D channels, built by `builder` from the telemetry.
+    pub fn with_scene(mut self, builder: SceneBuilder) -> Result<McapRecorder> {
+        use foxglove::schemas::{FrameTransforms, SceneUpdate};
+        let transforms = protobuf_channel::<FrameTransforms>(&mut self.writer, TRANSFORMS_TOPIC)?;
+        let scene = protobuf_channel::<SceneUpdate>(&mut self.writer, SCENE_TOPIC)?;
+        self.summary.counts.insert(TRANSFORMS_TOPIC, 0);
+        self.summary.counts.insert(SCENE_TOPIC, 0);
+        self.scene = Some(SceneChannels {
+            builder,
+            transforms: (transforms, 0),
+            scene: (scene, 0),
+        });
+        Ok(self)
     }
 
     /// Writes one message; messages on other topics are ignored.
     pub fn write(&mut self, incoming: &Incoming, log_time_ns: u64) -> Result<()> {
+        self.write_scene(incoming, log_time_ns)?;
         let Some((topic, (channel_id, sequence))) = self
             .channels
             .iter_mut()
@@ -118,7 +191,7 @@ impl McapRecorder {
             channel_id: *channel_id,
             sequence: *sequence,
             log_time: log_time_ns,
-            publish_time: stamp_ns(&incoming.message).unwrap_or(log_time_ns),
+            publish_time: incoming.message.stamp_ns().unwrap_or(log_time_ns),
         };
         *sequence = sequence.wrapping_add(1);
         let data = message_json(&incoming.message).to_string();
@@ -126,6 +199,28 @@ impl McapRecorder {
             .write_to_known_channel(&header, data.as_bytes())
             .map_err(|e| anyhow!("could not write to the MCAP file: {e}"))?;
         *self.summary.counts.entry(topic).or_default() += 1;
+        Ok(())
+    }
+
+    /// The 3D channels' messages for one robot message (joints frames give transforms, and
+    /// some give a scene update), stamped on the robot's clock moved to the Unix epoch.
+    fn write_scene(&mut self, incoming: &Incoming, log_time_ns: u64) -> Result<()> {
+        let Some(sc) = &mut self.scene else {
+            return Ok(());
+        };
+        let Some(out) = sc.builder.on_message(&incoming.message, log_time_ns) else {
+            return Ok(());
+        };
+        let w = &mut self.writer;
+        let t = out.stamp_unix_ns;
+        if let Some(m) = &out.transforms {
+            write_encoded(w, &mut sc.transforms, m, t, t)?;
+            *self.summary.counts.entry(TRANSFORMS_TOPIC).or_default() += 1;
+        }
+        if let Some(m) = &out.scene {
+            write_encoded(w, &mut sc.scene, m, t, t)?;
+            *self.summary.counts.entry(SCENE_TOPIC).or_default() += 1;
+        }
         Ok(())
     }
 
@@ -142,19 +237,6 @@ impl McapRecorder {
     }
 }
 
-fn stamp_ns(message: &Message) -> Option<u64> {
-    Some(match message {
-        Message::Joints(m) => m.stamp_ns,
-        Message::Cpg(m) => m.stamp_ns,
-        Message::Imu(m) => m.stamp_ns,
-        Message::Limits(m) => m.stamp_ns,
-        Message::Loop(m) => m.stamp_ns,
-        Message::Status(m) => m.stamp_ns,
-        Message::Event(m) => m.stamp_ns,
-        Message::Command(_) | Message::Info(_) => return None,
-    })
-}
-
 /// Wall-clock time, ns since the Unix epoch.
 pub fn now_ns() -> u64 {
     SystemTime::now()
@@ -163,8 +245,21 @@ pub fn now_ns() -> u64 {
         .unwrap_or(0)
 }
 
+/// The scene builder for a robot, from its `info`.
+async fn scene_builder(
+    session: &zenoh::Session,
+    keys: &Keys,
+    timeout: Duration,
+) -> Result<SceneBuilder> {
+    let info = crate::foxglove::fetch_info(session, keys, timeout).await?;
+    let model = crate::foxglove::model_from_config_toml(&info.config_toml)?;
+    Ok(SceneBuilder::new(model, info.rate_hz))
+}
+
 /// Runs `record` until `--seconds`, Ctrl-C, or the session ends.
 pub async fn record(options: &RecordOptions) -> Result<RecordSummary> {
+    // First, so that a signal at any later point finishes the file instead of killing us.
+    let stop = crate::signals::stop_requested();
     let session = options.session.open().await?;
     let robot = match &options.robot {
         Some(r) => r.clone(),
@@ -172,6 +267,10 @@ pub async fn record(options: &RecordOptions) -> Result<RecordSummary> {
     };
     let keys = Keys::new(&robot)?;
     let mut recorder = McapRecorder::create(&options.out, &robot)?;
+    match scene_builder(&session, &keys, options.timeout).await {
+        Ok(builder) => recorder = recorder.with_scene(builder)?,
+        Err(e) => tracing::warn!("recording without the 3D channels: {e:#}"),
+    }
     let (tx, mut rx) = mpsc::channel::<(Incoming, u64)>(8192);
     let subs = subscribe_robot(
         &session,
@@ -186,8 +285,7 @@ pub async fn record(options: &RecordOptions) -> Result<RecordSummary> {
     let deadline = options.duration.map(|d| start + d);
     let mut progress = tokio::time::interval(Duration::from_secs(1));
     progress.tick().await;
-    let ctrl_c = tokio::signal::ctrl_c();
-    tokio::pin!(ctrl_c);
+    tokio::pin!(stop);
     let far = start + Duration::from_secs(100 * 365 * 24 * 3600);
     if options.progress {
         eprintln!("recording robot {robot} to {}", options.out.display());
@@ -204,7 +302,7 @@ pub async fn record(options: &RecordOptions) -> Result<RecordSummary> {
                     s.total(), s.shown());
             },
             _ = tokio::time::sleep_until(deadline.unwrap_or(far)) => break,
-            _ = &mut ctrl_c => break,
+            _ = &mut stop => break,
         }
     }
     drop(subs);

@@ -32,7 +32,10 @@ fn legs(desc: &str) -> Value {
     array(
         4,
         json!({"type": "number"}),
-        &format!("{desc}; legs FL, FR, HL, HR"),
+        &format!(
+            "{desc}; legs {}",
+            stoch_protocol::Leg::ALL.map(|l| l.label()).join(", ")
+        ),
     )
 }
 
@@ -40,11 +43,18 @@ fn leg_flags(desc: &str) -> Value {
     array(
         4,
         json!({"type": "boolean"}),
-        &format!("{desc}; legs FL, FR, HL, HR"),
+        &format!(
+            "{desc}; legs {}",
+            stoch_protocol::Leg::ALL.map(|l| l.label()).join(", ")
+        ),
     )
 }
 
-const JOINTS: &str = "joints FL hip, FL knee, FR hip, FR knee, HL hip, HL knee, HR hip, HR knee";
+/// "joints FL hip, FL knee, …": the joint order, from the protocol's one table.
+fn joints_order() -> String {
+    let labels: Vec<&str> = stoch_protocol::Joint::ALL.map(|j| j.label()).into();
+    format!("joints {}", labels.join(", "))
+}
 
 fn object(title: &str, fields: Vec<(&str, Value)>) -> Value {
     let required: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
@@ -86,7 +96,7 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
             );
             stamped(
                 "stoch/v1/telemetry/joints",
-                vec![("joints", array(8, joint, JOINTS))],
+                vec![("joints", array(8, joint, &joints_order()))],
             )
         }
         Schema::Telemetry(TelemetryKind::Cpg) => stamped(
@@ -133,6 +143,36 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                 ],
             )
         }
+        Schema::Telemetry(TelemetryKind::Body) => {
+            let xyz = |d: &str| array(3, json!({"type": "number"}), &format!("{d}; x, y, z"));
+            stamped(
+                "stoch/v1/telemetry/body",
+                vec![
+                    ("position_m", xyz("trunk position, world frame (z up), m")),
+                    ("velocity_m_s", xyz("trunk velocity, world frame, m/s")),
+                    ("roll_rad", num("roll, rad")),
+                    ("pitch_rad", num("pitch, rad")),
+                    ("yaw_rad", num("yaw, rad")),
+                    ("yaw_rate_rad_s", num("yaw rate about world z, rad/s")),
+                    (
+                        "contacts",
+                        array(
+                            4,
+                            json!({"type": "boolean"}),
+                            "foot on the ground; FL, FR, HL, HR",
+                        ),
+                    ),
+                    (
+                        "torque_n_m",
+                        array(
+                            8,
+                            json!({"type": "number"}),
+                            &format!("servo torque, N m; {}", joints_order()),
+                        ),
+                    ),
+                ],
+            )
+        }
         Schema::Telemetry(TelemetryKind::Limits) => stamped(
             "stoch/v1/telemetry/limits",
             vec![
@@ -141,7 +181,7 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                     array(
                         8,
                         json!({"type": "boolean"}),
-                        &format!("switch pressed; {JOINTS}"),
+                        &format!("switch pressed; {}", joints_order()),
                     ),
                 ),
                 (
@@ -149,7 +189,7 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                     array(
                         8,
                         json!({"type": "number"}),
-                        &format!("ADC voltage, V; {JOINTS}"),
+                        &format!("ADC voltage, V; {}", joints_order()),
                     ),
                 ),
             ],
@@ -205,6 +245,46 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                 ),
                 ("rejected_commands", int("commands rejected since start")),
                 ("accepted_commands", int("commands accepted since start")),
+                (
+                    "controlled_by",
+                    nullable_string("operator holding control authority; null when free"),
+                ),
+                (
+                    "applied",
+                    json!({
+                        "type": "object",
+                        "description": "setpoints the loop applied at this tick",
+                        "properties": {
+                            "gait": string("gait applied"),
+                            "frequency_hz": num("stride frequency applied, Hz"),
+                            "amplitude": num("stride amplitude applied"),
+                            "turn": num("turn applied"),
+                            "height_m": num("hip height applied, m"),
+                        },
+                    }),
+                ),
+                (
+                    "operators",
+                    json!({
+                        "type": "array",
+                        "description": "operators the robot knows of",
+                        "items": {
+                            "type": "object",
+                            "properties": {
+                                "id": string("operator id"),
+                                "token_present": boolean("its liveliness token is present"),
+                                "heartbeats": int("heartbeats accepted"),
+                                "lost_heartbeats": int("heartbeats missing from the seq"),
+                                "stale_heartbeats": int("heartbeats whose seq did not advance"),
+                                "holds_control": boolean("it holds control authority"),
+                            },
+                        },
+                    }),
+                ),
+                (
+                    "dropped_events",
+                    int("loop events dropped since start (tick's event ring full)"),
+                ),
             ],
         ),
         Schema::Events => stamped(
@@ -212,12 +292,20 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
             vec![
                 (
                     "kind",
-                    string("rejected, fault, fault-cleared, mode, watchdog, operator or notice"),
+                    string("rejected, fault, fault-cleared, mode, watchdog, operator, notice or control"),
                 ),
                 ("message", string("one sentence")),
                 (
                     "key",
                     nullable_string("for rejections: the command key suffix"),
+                ),
+                (
+                    "detail",
+                    json!({
+                        "type": ["object", "null"],
+                        "description": "the same facts as fields, one key named after the kind \
+                            (rejected, mode, fault, watchdog, operator, control); null for notices",
+                    }),
                 ),
             ],
         ),

@@ -8,7 +8,7 @@ use stoch_protocol::{
 };
 use tokio::time::Instant;
 
-use crate::link::{find_robot, publish, subscribe_status_and_events, FindError};
+use crate::link::{find_robot, publish_as, subscribe_status_and_events, FindError};
 use crate::session::{zerr, SessionOptions};
 
 /// The setting `send` changes: one command key.
@@ -108,6 +108,7 @@ pub fn in_force(command: &Command, status: &Status) -> bool {
         Command::Mode(Mode::Sit) => matches!(status.mode, RobotMode::Sit | RobotMode::Relax),
         Command::Mode(m) => RobotMode::from_mode(m) == Some(status.mode),
         Command::Heartbeat(_) => true,
+        Command::TakeControl(ref id) => status.controlled_by.as_deref() == Some(id.as_str()),
     }
 }
 
@@ -169,6 +170,9 @@ pub struct SendOptions {
     /// For discovery, and again for the confirmation.
     pub timeout: Duration,
     pub local_check: bool,
+    /// The operator id named in the command's attachment (`--operator`): while an operator
+    /// holds control, the robot obeys only its commands.
+    pub operator: Option<String>,
 }
 
 /// Runs `send`; on success returns the sentence to print.
@@ -192,12 +196,18 @@ async fn send_on(
     let (_subs, mut rx) = subscribe_status_and_events(session, &keys).await?;
     let kind = request.kind();
     match request {
-        Request::Command(c) => publish(session, &keys, c).await?,
-        Request::Raw { text, .. } => session
-            .put(keys.cmd(kind), text.clone())
-            .encoding("text/plain")
-            .await
-            .map_err(|e| zerr("could not publish", e))?,
+        Request::Command(c) => publish_as(session, &keys, c, options.operator.as_deref()).await?,
+        Request::Raw { text, .. } => {
+            let qos = stoch_protocol::Qos::of_command(kind);
+            session
+                .put(keys.cmd(kind), text.clone())
+                .encoding("text/plain")
+                .priority(stoch_protocol::zenoh_qos::priority(qos))
+                .congestion_control(stoch_protocol::zenoh_qos::congestion(qos))
+                .express(qos.express)
+                .await
+        }
+        .map_err(|e| zerr("could not publish", e))?,
     }
     tracing::info!("published {} = {}", kind.suffix(), options.value);
     let deadline = Instant::now() + options.timeout;
@@ -245,5 +255,6 @@ pub fn shown_value(c: &Command) -> String {
         Command::Height(v) => format!("{v} m"),
         Command::Amplitude(v) | Command::Turn(v) => format!("{v}"),
         Command::Heartbeat(h) => format!("{} #{}", h.operator, h.seq),
+        Command::TakeControl(id) => id.clone(),
     }
 }

@@ -4,7 +4,8 @@
 //! file, the defaults are peer mode and `tcp/127.0.0.1:7447` (the robot's default listener).
 //! Multicast scouting is always off: robots are reached through `--connect` (or a router).
 //!
-//! Security (DESIGN.md section 8, `deploy/zenoh/robot-*.json5`): `--user`/`--password` map to
+//! Security (README.md, section Security; `deploy/zenoh/robot-*.json5`): `--user`/`--password` map
+//! to
 //! `transport/auth/usrpwd`, and `--tls-ca`/`--tls-cert`/`--tls-key` to the client side of
 //! `transport/link/tls` (`root_ca_certificate`, `connect_certificate`, `connect_private_key`,
 //! and `enable_mtls`, which makes zenoh present the certificate).
@@ -103,6 +104,11 @@ impl SessionOptions {
             set("listen/endpoints", json!(self.listen))?;
         }
         set("scouting/multicast/enabled", json!(false))?;
+        // Zenoh would reassemble up to 1 GiB from any peer before any check applies.
+        set(
+            stoch_protocol::ZENOH_MAX_MESSAGE_KEY,
+            json!(stoch_protocol::MAX_ZENOH_MESSAGE_BYTES),
+        )?;
         if !self.gossip {
             set("scouting/gossip/enabled", json!(false))?;
         }

@@ -14,12 +14,14 @@ use crate::send::describe_status;
 use crate::session::SessionOptions;
 
 /// Every topic `watch` and `record` know, as key suffixes.
-pub const TOPICS: [&str; 7] = [
+pub const TOPICS: [&str; 8] = [
     "telemetry/joints",
     "telemetry/cpg",
     "telemetry/imu",
     "telemetry/limits",
     "telemetry/loop",
+    // Simulation only (the physics plant's ground truth); absent from a real robot.
+    "telemetry/body",
     "status",
     "events",
 ];
@@ -43,7 +45,7 @@ pub fn resolve_topics(names: &[String]) -> Result<Vec<&'static str>> {
     for name in names {
         let name = name.trim().trim_matches('/');
         let found: Vec<&'static str> = if name == "telemetry" {
-            TOPICS[..5].to_vec()
+            TOPICS[..6].to_vec()
         } else {
             TOPICS
                 .iter()
@@ -53,8 +55,8 @@ pub fn resolve_topics(names: &[String]) -> Result<Vec<&'static str>> {
         };
         if found.is_empty() {
             return Err(anyhow!(
-                "unknown topic {name:?}; topics are joints, cpg, imu, limits, loop (or \
-                 telemetry/<name>, or telemetry for all five), status and events"
+                "unknown topic {name:?}; topics are joints, cpg, imu, limits, loop, body (or \
+                 telemetry/<name>, or telemetry for all six), status and events"
             ));
         }
         for t in found {
@@ -125,6 +127,16 @@ pub fn human_line(incoming: &Incoming) -> String {
             deg(i.yaw_rad),
             if i.valid { "" } else { " (invalid)" }
         ),
+        Message::Body(b) => format!(
+            "tick {} at x {:+.3} y {:+.3} z {:.3} m, {:.3} m/s, yaw {:+.1} deg, {:+.1} deg/s",
+            b.tick,
+            b.position_m[0],
+            b.position_m[1],
+            b.position_m[2],
+            b.velocity_m_s[0].hypot(b.velocity_m_s[1]),
+            deg(b.yaw_rad),
+            deg(b.yaw_rate_rad_s),
+        ),
         Message::Limits(l) => {
             let pressed: Vec<&str> = Joint::ALL
                 .iter()
@@ -188,6 +200,8 @@ pub struct WatchOptions {
 
 /// Runs `watch`, writing lines to `out`; returns how many it wrote.
 pub async fn watch(options: &WatchOptions, out: &mut (dyn Write + Send)) -> Result<u64> {
+    // First, so that a signal at any later point ends us with exit 0 instead of killing us.
+    let stop = crate::signals::stop_requested();
     let topics = resolve_topics(&options.topics)?;
     let session = options.session.open().await?;
     let robot = match &options.robot {
@@ -211,14 +225,15 @@ pub async fn watch(options: &WatchOptions, out: &mut (dyn Write + Send)) -> Resu
     .await?;
     tracing::info!("watching {} on {}", topics.join(", "), keys.robot_id());
     let deadline = options.duration.map(|d| Instant::now() + d);
+    let far = Instant::now() + Duration::from_secs(100 * 365 * 24 * 3600);
+    tokio::pin!(stop);
     let mut written = 0;
     while options.count.is_none_or(|n| written < n) {
-        let next = match deadline {
-            Some(d) => match tokio::time::timeout_at(d, rx.recv()).await {
-                Ok(m) => m,
-                Err(_) => break,
-            },
-            None => rx.recv().await,
+        let next = tokio::select! {
+            next = rx.recv() => next,
+            _ = tokio::time::sleep_until(deadline.unwrap_or(far)) => break,
+            // SIGINT, SIGTERM or SIGHUP: stop and exit 0 like the end of --count.
+            _ = &mut stop => break,
         };
         let Some(incoming) = next else { break };
         let line = if options.json {

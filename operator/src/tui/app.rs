@@ -7,13 +7,18 @@ use std::collections::BTreeMap;
 use std::time::Duration;
 
 use ratatui::crossterm::event::KeyEvent;
+use stoch_protocol::Gait;
 use stoch_protocol::{
     range, Command, CommandKind, CpgFrame, Event, EventKind, ImuFrame, JointsFrame, LimitsFrame,
     LoopHealth, Message, Mode, Setpoints, Status,
 };
 
+use super::authority::Control;
 use super::keys::{self, action_for, Action};
+use super::lane::Published;
+use super::outbox::{HeartbeatClock, Outbox};
 use super::ring::Ring;
+use crate::gamepad::{PadControl, PadState};
 
 /// How far back the plots look.
 pub const HISTORY: Duration = Duration::from_secs(10);
@@ -52,19 +57,32 @@ pub enum AppEvent {
         text: String,
         at: Duration,
     },
-    /// The clock moved.
+    /// A gamepad report from the device reader (`crate::gamepad::device`).
+    Gamepad {
+        state: PadState,
+        at: Duration,
+    },
+    /// The clock moved: sent by the event loop itself, so heartbeats (handed over on ticks)
+    /// stop when the loop stops turning.
     Tick {
         now: Duration,
     },
+    /// A publisher lane finished an item.
+    Published {
+        done: Published,
+        at: Duration,
+    },
 }
 
-/// What the I/O shell must do after an event.
+/// What the I/O shell must do after an event. Commands are not effects: they wait in
+/// [`App::outbox`], which the shell drains into its publisher lanes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Effect {
-    /// Publish to the selected robot.
-    Publish(Command),
     /// Subscribe to this robot (and drop the previous one).
     SelectRobot(String),
+    /// Test hook (see [`App::test_freeze_key`]): block the event loop for good, as a hung
+    /// terminal would.
+    FreezeForTest,
     Quit,
 }
 
@@ -133,6 +151,19 @@ pub struct App {
     pub leg: usize,
     /// Samples dropped between zenoh and the dashboard (the shell counts them).
     pub dropped: u64,
+    /// Who holds control of the driven robot.
+    pub control: Control,
+    /// Commands waiting for (or being published by) the publisher lanes.
+    pub outbox: Outbox,
+    /// When heartbeats are due, and their sequence.
+    pub heartbeat: HeartbeatClock,
+    /// When the only robot present was first seen, none being named: it is driven once it has
+    /// been the only one for [`super::drive::ONLY_ROBOT_SETTLE`].
+    pub only_robot_since: Option<Duration>,
+    /// Test-only: the hidden key `Z` freezes the event loop (`STOCH_OPERATOR_TEST_FREEZE=1`).
+    pub test_freeze_key: bool,
+    /// The gamepad's mapping and what the reducer remembers of it.
+    pub gamepad: PadControl,
     pub quit: bool,
 }
 
@@ -163,6 +194,12 @@ impl App {
             log: Ring::new(200, Duration::ZERO),
             leg: 0,
             dropped: 0,
+            control: Control::default(),
+            outbox: Outbox::default(),
+            heartbeat: HeartbeatClock::new(*super::HEARTBEAT_HZ.start()),
+            only_robot_since: None,
+            test_freeze_key: false,
+            gamepad: PadControl::default(),
             quit: false,
         }
     }
@@ -197,14 +234,22 @@ impl App {
                 self.log_local(text);
                 Vec::new()
             }
+            AppEvent::Gamepad { state, at } => self.on_gamepad(state, at),
             AppEvent::Tick { now } => {
-                self.now = self.now.max(now);
+                let mut effects = self.on_tick(now);
+                effects.extend(self.on_gamepad_tick());
+                effects
+            }
+            AppEvent::Published { done, at } => {
+                self.now = self.now.max(at);
+                self.outbox.done(done.lane, done.id, done.error, self.now);
+                self.log_notices();
                 Vec::new()
             }
         }
     }
 
-    fn log_local(&mut self, text: String) {
+    pub(crate) fn log_local(&mut self, text: String) {
         let line = LogLine {
             at: self.now,
             source: LogSource::Local,
@@ -224,16 +269,19 @@ impl App {
             self.link.alive = alive;
             return Vec::new();
         }
-        if self.robot.is_none() && alive {
-            return self.select(robot);
+        if self.robot.is_none() {
+            self.offer_choice();
         }
         Vec::new()
     }
 
-    /// Switches to `robot`, clearing what was shown of the previous one.
-    fn select(&mut self, robot: String) -> Vec<Effect> {
+    /// Switches to `robot`, clearing what was shown of the previous one; what was queued for it
+    /// is dropped, the heartbeat sequence goes on.
+    pub(super) fn select(&mut self, robot: String) -> Vec<Effect> {
         let fresh = App::new(self.operator.clone(), Some(robot.clone()));
         let keep_log = std::mem::replace(&mut self.log, fresh.log.clone());
+        let mut outbox = std::mem::take(&mut self.outbox);
+        outbox.clear();
         let (robots, now, leg, dropped) = (self.robots.clone(), self.now, self.leg, self.dropped);
         *self = App {
             robots,
@@ -241,6 +289,10 @@ impl App {
             leg,
             dropped,
             log: keep_log,
+            outbox,
+            heartbeat: self.heartbeat.clone(),
+            test_freeze_key: self.test_freeze_key,
+            gamepad: std::mem::take(&mut self.gamepad),
             ..fresh
         };
         self.link.alive = self.robots.get(&robot).copied().unwrap_or(false);
@@ -256,6 +308,7 @@ impl App {
                 if self.asked.is_none() {
                     self.asked = Some(status.setpoints());
                 }
+                self.control_from_status(&status);
                 self.status = Some(status);
             }
             Message::Event(event) => self.on_event(event, at),
@@ -289,12 +342,14 @@ impl App {
                 self.lateness_history.push(at, h.lateness_p99_us);
                 self.loop_health = Some(h);
             }
-            Message::Command(_) | Message::Info(_) => {}
+            // Simulation ground truth: not shown on the dashboard yet.
+            Message::Command(_) | Message::Info(_) | Message::Body(_) => {}
         }
     }
 
     fn on_event(&mut self, event: Event, at: Duration) {
-        if event.kind == EventKind::Rejected {
+        self.control_from_event(&event);
+        if event.kind == EventKind::Rejected && self.rejection_is_ours(&event) {
             // What was asked for did not happen: show what is in force again.
             if let (Some(asked), Some(status)) = (self.asked.as_mut(), self.status.as_ref()) {
                 let in_force = status.setpoints();
@@ -358,13 +413,43 @@ impl App {
                 sp.height_m = keys::step(sp.height_m, n, keys::HEIGHT_STEP, *r.start(), *r.end());
                 Command::Height(sp.height_m)
             }
+            Action::GaitStep(n) => {
+                let count = Gait::ALL.len() as i64;
+                let index = (sp.gait.index() as i64 + i64::from(n)).rem_euclid(count);
+                sp.gait = Gait::ALL[index as usize];
+                Command::Gait(sp.gait)
+            }
+            Action::SetAmplitude(v) => {
+                sp.amplitude = clamp_to(v, range::AMPLITUDE, sp.amplitude);
+                Command::Amplitude(sp.amplitude)
+            }
+            Action::SetFrequencyHz(v) => {
+                sp.frequency_hz = clamp_to(v, range::FREQUENCY_HZ, sp.frequency_hz);
+                Command::Frequency(sp.frequency_hz)
+            }
+            Action::SetTurn(v) => {
+                sp.turn = clamp_to(v, range::TURN, sp.turn);
+                Command::Turn(sp.turn)
+            }
             Action::Mode(m) => {
                 self.asked_mode = Some(m);
                 Command::Mode(m)
             }
+            Action::TakeControl if self.robot.is_some() => self.take_control(),
+            Action::TakeControl => {
+                self.log_local(self.no_robot_yet());
+                return Vec::new();
+            }
             Action::Quit => {
                 self.quit = true;
                 return vec![Effect::Quit];
+            }
+            Action::FreezeForTest => {
+                if !self.test_freeze_key {
+                    return Vec::new();
+                }
+                self.log_local("test hook: the event loop freezes now".to_string());
+                return vec![Effect::FreezeForTest];
             }
             Action::NextLeg => {
                 self.leg = (self.leg + 1) % 4;
@@ -399,15 +484,26 @@ impl App {
                 };
             }
         };
-        if !matches!(command.kind(), CommandKind::Mode) {
+        if !matches!(command.kind(), CommandKind::Mode | CommandKind::TakeControl) {
             self.asked = Some(sp);
         }
-        if self.robot.is_none() {
-            self.log_local("no robot to command yet: waiting for one to appear".to_string());
+        let Some(robot) = self.robot.clone() else {
+            self.log_local(self.no_robot_yet());
             return Vec::new();
-        }
+        };
         self.last_sent = Some((self.now, describe(&command)));
-        vec![Effect::Publish(command)]
+        self.outbox.push(&robot, command, self.now);
+        self.log_notices();
+        Vec::new()
+    }
+}
+
+/// `v` inside `r` (the robot rejects values outside); a non-finite `v` keeps `current`.
+fn clamp_to(v: f64, r: std::ops::RangeInclusive<f64>, current: f64) -> f64 {
+    if v.is_finite() {
+        v.clamp(*r.start(), *r.end())
+    } else {
+        current
     }
 }
 

@@ -24,6 +24,12 @@ pub enum Action {
     Amplitude(i8),
     Height(i8),
     Mode(Mode),
+    /// The next (+1) or previous (-1) gait of the gait table (gamepad).
+    GaitStep(i8),
+    /// Absolute setpoints from a gamepad stick, clamped to the wire's ranges.
+    SetAmplitude(f64),
+    SetFrequencyHz(f64),
+    SetTurn(f64),
     Quit,
     /// Show the next leg's joints in the joint plot.
     NextLeg,
@@ -33,6 +39,11 @@ pub enum Action {
     SelectorMove(i8),
     /// Choose the highlighted robot.
     SelectorChoose,
+    /// Take control of the driven robot (`cmd/take-control`).
+    TakeControl,
+    /// Test-only (hidden, off unless the dashboard was started with
+    /// `STOCH_OPERATOR_TEST_FREEZE=1`): freeze the event loop.
+    FreezeForTest,
 }
 
 /// The key → action table. With the robot selector open, Up/Down/Enter move and choose in it;
@@ -73,6 +84,8 @@ pub fn action_for(key: KeyEvent, selector_open: bool) -> Option<Action> {
         KeyCode::Char('q' | 'Q') => Action::Quit,
         KeyCode::Tab => Action::NextLeg,
         KeyCode::Char('o') => Action::ToggleSelector,
+        KeyCode::Char('t') => Action::TakeControl,
+        KeyCode::Char('Z') => Action::FreezeForTest,
         _ => return None,
     })
 }
@@ -86,7 +99,7 @@ pub fn step(value: f64, steps: i8, step: f64, min: f64, max: f64) -> f64 {
 }
 
 /// The help bar's entries: (keys, what they do).
-pub const HELP: [(&str, &str); 14] = [
+pub const HELP: [(&str, &str); 15] = [
     ("1-8", "gait"),
     ("Up/Down", "freq"),
     ("Left/Right", "turn"),
@@ -99,6 +112,7 @@ pub const HELP: [(&str, &str); 14] = [
     ("Esc/x", "E-STOP"),
     ("R", "reset"),
     ("Tab", "leg"),
+    ("t", "take control"),
     ("o", "robots"),
     ("q", "quit"),
 ];

@@ -3,7 +3,11 @@
 //! reducer and carries out its effects (publish, switch robot, quit).
 
 pub mod app;
+pub mod authority;
+pub mod drive;
 pub mod keys;
+pub mod lane;
+pub mod outbox;
 pub mod plots;
 pub mod render;
 pub mod ring;
@@ -17,7 +21,7 @@ pub use render::render;
 
 use crate::session::SessionOptions;
 
-/// Lowest and highest heartbeat rates, Hz (DESIGN.md section 3).
+/// Lowest and highest heartbeat rates, Hz (protocol/PROTOCOL.md, section 3).
 pub const HEARTBEAT_HZ: std::ops::RangeInclusive<f64> = 10.0..=20.0;
 
 /// Everything the dashboard needs. `demo` builds one with
@@ -25,22 +29,27 @@ pub const HEARTBEAT_HZ: std::ops::RangeInclusive<f64> = 10.0..=20.0;
 #[derive(Clone, Debug)]
 pub struct DashboardOptions {
     pub session: SessionOptions,
-    /// Drive this robot; `None` drives the first robot that appears.
+    /// Drive this robot; `None` drives the only robot present, or, with several, the one the
+    /// operator chooses in the robot list (see [`drive`]).
     pub robot: Option<String>,
     /// The operator id for the heartbeat and the liveliness token.
     pub operator: String,
     /// Heartbeat rate, 10 to 20 Hz.
     pub heartbeat_hz: f64,
+    /// The gamepad mapping (the `[gamepad]` table of `--config`); `enabled = false` reads none.
+    pub gamepad: crate::gamepad::GamepadConfig,
 }
 
 impl DashboardOptions {
-    /// Defaults: the hostname as operator id, 10 Hz heartbeat, first robot found.
+    /// Defaults: the hostname as operator id, 10 Hz heartbeat, the robot chosen as [`drive`]
+    /// says.
     pub fn new(session: SessionOptions) -> DashboardOptions {
         DashboardOptions {
             session,
             robot: None,
             operator: crate::session::default_operator_id(),
             heartbeat_hz: 10.0,
+            gamepad: crate::gamepad::GamepadConfig::default(),
         }
     }
 
@@ -50,6 +59,9 @@ impl DashboardOptions {
         if let Some(r) = &self.robot {
             stoch_protocol::validate_robot_id(r).map_err(|e| anyhow!("--robot: {e}"))?;
         }
+        self.gamepad
+            .validate()
+            .map_err(|e| anyhow!("--config: {e}"))?;
         if !HEARTBEAT_HZ.contains(&self.heartbeat_hz) {
             return Err(anyhow!(
                 "--heartbeat-hz: {} is out of range; allowed 10 to 20 Hz",

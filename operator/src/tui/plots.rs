@@ -23,7 +23,6 @@ pub const SHANK_M: f64 = 0.12;
 const HIP_X: [f64; 4] = [0.15, 0.15, -0.15, -0.15];
 /// A foot moving less than this between two samples counts as standing, m.
 const STILL_M: f64 = 1e-5;
-const LEG_NAMES: [&str; 4] = ["FL", "FR", "HL", "HR"];
 
 /// Knee and foot positions relative to the hip, m.
 type Stick = ((f64, f64), (f64, f64));
@@ -122,7 +121,7 @@ pub fn render_gait(app: &App, frame: &mut Frame, area: Rect) {
             format!(" {:>4.0}d", c.phase_rad[leg].to_degrees())
         });
         lines.push(Line::from(vec![
-            Span::raw(format!("{} ", LEG_NAMES[leg])).bold(),
+            Span::raw(format!("{} ", Leg::ALL[leg].label())).bold(),
             Span::styled(bar, Style::new().fg(leg_color(leg))),
             Span::raw(phase),
         ]));
@@ -139,7 +138,7 @@ pub fn render_gait(app: &App, frame: &mut Frame, area: Rect) {
         );
     }
     if let (Some(c), true) = (&app.cpg, inner.height >= 9) {
-        for (leg, name) in LEG_NAMES.iter().enumerate() {
+        for (leg, name) in Leg::ALL.map(Leg::label).iter().enumerate() {
             let flags = match (c.reach_clamped[leg], c.speed_scaled[leg]) {
                 (true, true) => "reach, speed",
                 (true, false) => "reach",
@@ -287,7 +286,7 @@ pub fn render_joints(app: &App, frame: &mut Frame, area: Rect) {
         ("knee target".to_string(), Color::Cyan, pick(knee, false)),
         ("meas.".to_string(), Color::LightBlue, pick(knee, true)),
     ];
-    let title = format!("{} deg (Tab)", Leg::ALL[leg].name().to_uppercase());
+    let title = format!("{} deg (Tab)", Leg::ALL[leg].label());
     frame.render_widget(chart(title, &series), area);
 }
 

@@ -28,7 +28,7 @@ pub fn render(app: &App, frame: &mut Frame) {
         return;
     }
     let full = area.width >= FULL_WIDTH && area.height >= FULL_HEIGHT;
-    let help = help_lines(area.width);
+    let help = help_lines_for(app, area.width);
     let charts = if full {
         10
     } else if area.height >= 30 {
@@ -117,13 +117,25 @@ fn render_header(app: &App, frame: &mut Frame, area: Rect) {
     }
     let alive_count = app.robots.values().filter(|a| **a).count();
     match &app.robot {
-        None => spans.push(Span::raw("searching for robots...").yellow()),
+        None if alive_count == 0 => spans.push(Span::raw("searching for robots...").yellow()),
+        None if alive_count == 1 => spans.push(Span::raw("one robot found...").yellow()),
+        None => spans.push(
+            Span::raw(format!("{alive_count} robots: choose one (o, Enter)"))
+                .yellow()
+                .bold(),
+        ),
         Some(r) => {
             spans.push(Span::raw(format!("robot {r}")).bold());
             if alive_count > 1 {
                 spans.push(Span::raw(format!(" ({alive_count} found, o: choose)")).cyan());
             }
+            spans.push(sep());
+            spans.push(control_span(app));
         }
+    }
+    if app.outbox.stalled(app.now) {
+        spans.push(sep());
+        spans.push(Span::raw("LINK STALLED: heartbeats paused").red().bold());
     }
     spans.push(sep());
     let link = &app.link;
@@ -153,6 +165,21 @@ fn render_header(app: &App, frame: &mut Frame, area: Rect) {
         spans.push(Span::raw(format!("sent {sent}")).dark_gray());
     }
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+/// Whether this dashboard holds control, and who does otherwise.
+fn control_span(app: &App) -> Span<'static> {
+    let control = &app.control;
+    match (&control.holder, app.holds_control(), control.known) {
+        (_, _, false) => Span::raw("control ?").dark_gray(),
+        (_, true, true) => Span::raw("IN CONTROL").green().bold(),
+        (Some(holder), false, true) => {
+            Span::raw(format!("controlled by {holder} (t: take control)"))
+                .yellow()
+                .bold()
+        }
+        (None, false, true) => Span::raw("control free").cyan(),
+    }
 }
 
 fn block(title: &str) -> Block<'_> {
@@ -230,13 +257,18 @@ fn state_lines(app: &App) -> Vec<Line<'static>> {
         Line::from(vec![Span::raw("watchdog  "), watchdog]),
         Line::from(vec![Span::raw("faults    "), faults]),
         Line::from(format!(
-            "operator  {}",
-            s.active_operator.as_deref().unwrap_or("none")
+            "control   {}",
+            match (&s.controlled_by, app.holds_control()) {
+                (Some(holder), true) => format!("{holder} (this dashboard)"),
+                (Some(holder), false) => holder.clone(),
+                (None, _) => "free".to_string(),
+            }
         )),
         Line::from(format!(
             "commands  {} accepted, {} rejected",
             s.accepted_commands, s.rejected_commands
         )),
+        applied_line(s),
     ];
     if !pressed.is_empty() {
         lines.push(Line::from(format!("limits    {}", pressed.join(" "))).red());
@@ -245,6 +277,21 @@ fn state_lines(app: &App) -> Vec<Line<'static>> {
         lines.insert(0, Line::from("E-STOP LATCHED: R to reset").red().bold());
     }
     lines
+}
+
+/// What the loop applies now (during a watchdog stop frequency and amplitude are 0 while the
+/// setpoints in force stay): yellow when it differs from what is in force.
+fn applied_line(s: &stoch_protocol::Status) -> Line<'static> {
+    let a = s.applied;
+    let text = format!(
+        "applied   {:.1} Hz amp {:+.1} turn {:+.1}",
+        a.frequency_hz, a.amplitude, a.turn
+    );
+    if a == s.setpoints() {
+        Line::from(text)
+    } else {
+        Line::from(text).yellow()
+    }
 }
 
 fn render_state(app: &App, frame: &mut Frame, area: Rect) {
@@ -270,6 +317,7 @@ fn log_style(source: LogSource) -> (Style, &'static str) {
                 EventKind::Watchdog => Color::Yellow,
                 EventKind::Operator => Color::Blue,
                 EventKind::Notice => Color::Gray,
+                EventKind::Control => Color::Magenta,
             };
             (Style::new().fg(color), crate::event_kind_name(k))
         }
@@ -297,10 +345,28 @@ fn render_log(app: &App, frame: &mut Frame, area: Rect) {
 
 /// The help bar, wrapped at whole entries to `width`.
 pub fn help_lines(width: u16) -> Vec<Line<'static>> {
+    let keys = HELP.map(|(k, w)| (k.to_string(), w.to_string()));
     let mut lines = Vec::new();
+    wrap_entries(&mut lines, &keys, width);
+    lines
+}
+
+/// The help bar of `app`: the keys, then, while a gamepad is connected, its mapping (from the
+/// configuration) on lines of its own.
+pub fn help_lines_for(app: &App, width: u16) -> Vec<Line<'static>> {
+    let mut lines = help_lines(width);
+    if app.gamepad.connected() {
+        let mut entries = vec![("pad".to_string(), String::new())];
+        entries.extend(app.gamepad.config.help());
+        wrap_entries(&mut lines, &entries, width);
+    }
+    lines
+}
+
+fn wrap_entries(lines: &mut Vec<Line<'static>>, entries: &[(String, String)], width: u16) {
     let mut current: Vec<Span<'static>> = Vec::new();
     let mut used = 0;
-    for (keys, what) in HELP {
+    for (keys, what) in entries {
         let len = keys.len() + what.len() + 3;
         if used + len > usize::from(width) && !current.is_empty() {
             lines.push(Line::from(std::mem::take(&mut current)));
@@ -312,14 +378,13 @@ pub fn help_lines(width: u16) -> Vec<Line<'static>> {
             Style::new().fg(Color::Black).bg(Color::Gray)
         };
         current.push(Span::raw(" "));
-        current.push(Span::styled(keys, key_style));
+        current.push(Span::styled(keys.clone(), key_style));
         current.push(Span::raw(format!(" {what} ")));
         used += len;
     }
     if !current.is_empty() {
         lines.push(Line::from(current));
     }
-    lines
 }
 
 fn render_selector(app: &App, frame: &mut Frame, area: Rect) {

@@ -1,6 +1,11 @@
 //! The dashboard's I/O shell: terminal set-up and restore (also from a panic hook), a thread
-//! reading crossterm events, zenoh callbacks, the heartbeat and round-trip tasks, all feeding
-//! one channel into [`App::apply`], whose effects are carried out here.
+//! reading crossterm events, zenoh callbacks and the round-trip task, all feeding one channel
+//! into [`App::apply`], whose effects are carried out here.
+//!
+//! The event loop never waits on the network: commands wait in the app's outbox and go to the
+//! publisher threads ([`super::lane`]); the loop's own ticks hand over the heartbeats, so a loop
+//! that stops turning (a hung terminal write, a stuck draw) stops them, and the robot's watchdog
+//! stops the robot.
 
 use std::io::{stdout, Stdout};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -15,17 +20,20 @@ use ratatui::crossterm::terminal::{
     disable_raw_mode, enable_raw_mode, EnterAlternateScreen, LeaveAlternateScreen,
 };
 use ratatui::Terminal;
-use stoch_protocol::{Command, Heartbeat, Info, Keys, WireMessage};
+use stoch_protocol::{Info, Keys, WireMessage};
 use tokio::sync::{mpsc, watch};
 use tokio::time::Instant;
 use zenoh::Session;
 
 use super::app::{App, AppEvent, Effect};
+use super::lane::{zenoh_publisher, Lanes};
 use super::render::render;
 use super::DashboardOptions;
-use crate::link::{
-    declare_operator_token, publish, subscribe_robot, Discovery, RobotSubscriptions,
-};
+use crate::link::{declare_operator_token, subscribe_robot, Discovery, RobotSubscriptions};
+
+/// Test-only: set to `1`, it arms the hidden key `Z`, which freezes the dashboard's event loop
+/// (not the process) so that an end-to-end test can show that the heartbeats stop with it.
+pub const TEST_FREEZE_ENV: &str = "STOCH_OPERATOR_TEST_FREEZE";
 
 const FRAME: Duration = Duration::from_millis(40);
 const RTT_EVERY: Duration = Duration::from_secs(1);
@@ -118,50 +126,48 @@ fn spawn_key_reader(feed: Feed, stop: Arc<AtomicBool>) -> std::thread::JoinHandl
     })
 }
 
-/// Heartbeats to whichever robot `robot` names, at `hz`, until the task is dropped; `seq`
-/// starts at 0 and goes up by one per heartbeat. The first failure of a run of failures goes to
-/// `on_error`.
-pub async fn heartbeat_loop(
-    session: Session,
-    operator: String,
-    hz: f64,
-    robot: watch::Receiver<Option<String>>,
-    on_error: impl Fn(String),
-) {
-    let mut interval = tokio::time::interval(Duration::from_secs_f64(1.0 / hz));
-    interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut seq = 0u64;
-    let mut failing = false;
-    loop {
-        interval.tick().await;
-        let keys = robot.borrow().as_deref().and_then(|r| Keys::new(r).ok());
-        let Some(keys) = keys else { continue };
-        let hb = Command::Heartbeat(Heartbeat {
-            operator: operator.clone(),
-            seq,
-        });
-        seq += 1;
-        match publish(&session, &keys, &hb).await {
-            Ok(()) => failing = false,
-            Err(e) if !failing => {
-                failing = true;
-                on_error(format!("heartbeat failed: {e:#}"));
-            }
-            Err(_) => {}
+/// Starts the gamepad reader (when the configuration enables it). Its reports are
+/// `try_send`s: a full channel drops a report (the next one follows 50 ms later, and the
+/// reducer treats a silent pad as gone), and nothing here can block the event loop.
+#[cfg(feature = "gamepad")]
+fn spawn_gamepad(
+    options: &DashboardOptions,
+    feed: &Feed,
+    stop: Arc<AtomicBool>,
+) -> Option<std::thread::JoinHandle<()>> {
+    if !options.gamepad.enabled {
+        return None;
+    }
+    let (reports, notices) = (feed.clone(), feed.clone());
+    let spawned = crate::gamepad::device::spawn(
+        move |state| {
+            reports.send(AppEvent::Gamepad {
+                state,
+                at: reports.at(),
+            })
+        },
+        move |text| notices.notice(text),
+        stop,
+    );
+    match spawned {
+        Ok(handle) => Some(handle),
+        Err(e) => {
+            feed.notice(format!(
+                "could not start the gamepad reader ({e}): keyboard only"
+            ));
+            None
         }
     }
 }
 
-fn spawn_heartbeat(
-    session: Session,
-    operator: String,
-    hz: f64,
-    robot: watch::Receiver<Option<String>>,
-    feed: Feed,
-) {
-    tokio::spawn(heartbeat_loop(session, operator, hz, robot, move |e| {
-        feed.notice(e)
-    }));
+/// This build has no gamepad reader (the `gamepad` feature is off): keyboard only.
+#[cfg(not(feature = "gamepad"))]
+fn spawn_gamepad(
+    _options: &DashboardOptions,
+    _feed: &Feed,
+    _stop: Arc<AtomicBool>,
+) -> Option<std::thread::JoinHandle<()>> {
+    None
 }
 
 /// Times `stoch/<id>/info?brief` once a second.
@@ -207,7 +213,6 @@ fn spawn_rtt(session: Session, robot: watch::Receiver<Option<String>>, feed: Fee
 
 /// What is held for the selected robot: its subscribers and the operator's liveliness token.
 struct Driving {
-    keys: Keys,
     _subscriptions: RobotSubscriptions,
     _token: zenoh::liveliness::LivelinessToken,
 }
@@ -230,38 +235,25 @@ async fn drive(session: &Session, robot: &str, operator: &str, feed: &Feed) -> R
     .await?;
     let token = declare_operator_token(session, &keys, operator).await?;
     Ok(Driving {
-        keys,
         _subscriptions: subscriptions,
         _token: token,
     })
 }
 
-/// Resolves on SIGINT or (on Unix) SIGTERM, so that the terminal is restored then too.
-pub(crate) async fn stop_requested() {
-    #[cfg(unix)]
-    {
-        use tokio::signal::unix::{signal, SignalKind};
-        match signal(SignalKind::terminate()) {
-            Ok(mut term) => {
-                tokio::select! {
-                    _ = tokio::signal::ctrl_c() => {}
-                    _ = term.recv() => {}
-                }
-            }
-            Err(_) => {
-                let _ = tokio::signal::ctrl_c().await;
-            }
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = tokio::signal::ctrl_c().await;
+/// The test hook's freeze: blocks the event loop's thread for good, as a terminal write that
+/// never returns would. Only reachable with [`TEST_FREEZE_ENV`] set.
+fn freeze_for_test() -> ! {
+    tracing::warn!("{TEST_FREEZE_ENV}: the event loop is frozen on request (test hook)");
+    loop {
+        std::thread::sleep(Duration::from_secs(3600));
     }
 }
 
 /// Runs the dashboard on this terminal until `q`.
 pub async fn run(options: DashboardOptions) -> Result<()> {
     options.validate()?;
+    // First, so that a signal at any later point restores the terminal instead of killing us.
+    let stop_signal = crate::signals::stop_requested();
     let session = options.session.open().await?;
     let (tx, mut rx) = mpsc::channel(4096);
     let feed = Feed {
@@ -279,16 +271,19 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
     })
     .await?;
     let (robot_tx, robot_rx) = watch::channel(None::<String>);
-    spawn_heartbeat(
-        session.clone(),
-        options.operator.clone(),
-        options.heartbeat_hz,
-        robot_rx.clone(),
-        feed.clone(),
-    );
     spawn_rtt(session.clone(), robot_rx, feed.clone());
+    let (report_tx, mut reports) = mpsc::unbounded_channel();
+    let publisher = zenoh_publisher(
+        session.clone(),
+        tokio::runtime::Handle::current(),
+        options.operator.clone(),
+    );
+    let lanes = Lanes::spawn(publisher, report_tx)?;
 
     let mut app = App::new(options.operator.clone(), options.robot.clone());
+    app.heartbeat = super::outbox::HeartbeatClock::new(options.heartbeat_hz);
+    app.test_freeze_key = std::env::var_os(TEST_FREEZE_ENV).is_some_and(|v| v == "1");
+    app.gamepad = crate::gamepad::PadControl::new(options.gamepad.clone());
     let mut driving: Option<Driving> = None;
     let mut pending: Vec<Effect> = options
         .robot
@@ -300,31 +295,17 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
     let _guard = TerminalGuard;
     let stop = Arc::new(AtomicBool::new(false));
     let reader = spawn_key_reader(feed.clone(), stop.clone());
+    let pad_reader = spawn_gamepad(&options, &feed, stop.clone());
     let mut frame = tokio::time::interval(FRAME);
     frame.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut beat = tokio::time::interval(app.heartbeat.period);
+    beat.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
 
-    let stop_signal = stop_requested();
     tokio::pin!(stop_signal);
     let result: Result<()> = async {
         loop {
             for effect in std::mem::take(&mut pending) {
                 match effect {
-                    Effect::Publish(command) => match &driving {
-                        Some(d) => {
-                            if let Err(e) = publish(&session, &d.keys, &command).await {
-                                let _ = app.apply(AppEvent::Notice {
-                                    text: format!("{e:#}"),
-                                    at: feed.at(),
-                                });
-                            }
-                        }
-                        None => {
-                            let _ = app.apply(AppEvent::Notice {
-                                text: "not connected to a robot; command not sent".to_string(),
-                                at: feed.at(),
-                            });
-                        }
-                    },
                     Effect::SelectRobot(robot) => {
                         driving = None;
                         match drive(&session, &robot, &options.operator, &feed).await {
@@ -333,18 +314,24 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
                         }
                         robot_tx.send_replace(Some(robot));
                     }
+                    Effect::FreezeForTest => freeze_for_test(),
                     Effect::Quit => return Ok(()),
                 }
             }
+            lanes.pump(&mut app.outbox, feed.at());
             tokio::select! {
                 event = rx.recv() => match event {
                     Some(event) => pending = app.apply(event),
                     None => return Ok(()),
                 },
+                Some(done) = reports.recv() => {
+                    pending = app.apply(AppEvent::Published { done, at: feed.at() });
+                }
                 // SIGINT or SIGTERM from outside (in raw mode Ctrl-C arrives as a key).
                 _ = &mut stop_signal => return Ok(()),
+                _ = beat.tick() => pending = app.apply(AppEvent::Tick { now: feed.at() }),
                 _ = frame.tick() => {
-                    app.apply(AppEvent::Tick { now: feed.at() });
+                    pending = app.apply(AppEvent::Tick { now: feed.at() });
                     app.dropped = feed.dropped.load(Ordering::Relaxed);
                     terminal
                         .draw(|f| render(&app, f))
@@ -358,11 +345,15 @@ pub async fn run(options: DashboardOptions) -> Result<()> {
     }
     .await;
     stop.store(true, Ordering::Relaxed);
+    drop(lanes);
     drop(rx);
     drop(driving);
     drop(terminal);
     restore_terminal();
     let _ = reader.join();
+    if let Some(pad) = pad_reader {
+        let _ = pad.join();
+    }
     let _ = session.close().await;
     result
 }

@@ -1,13 +1,8 @@
 //! Helpers shared by the tests: ports, ids, session options.
 
-use std::sync::atomic::{AtomicU32, Ordering};
 use stoch_operator::SessionOptions;
 
-/// A TCP port on 127.0.0.1 that was free a moment ago.
-pub fn free_port() -> u16 {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
-    listener.local_addr().expect("local addr").port()
-}
+pub use stoch_test_support::free_port;
 
 /// `tcp/127.0.0.1:<free port>`.
 pub fn free_endpoint() -> String {
@@ -16,12 +11,7 @@ pub fn free_endpoint() -> String {
 
 /// A robot id no other test uses.
 pub fn unique_robot(prefix: &str) -> String {
-    static N: AtomicU32 = AtomicU32::new(0);
-    format!(
-        "{prefix}-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    )
+    stoch_test_support::unique_id(prefix)
 }
 
 /// Peer mode, connecting to `endpoints`, no scouting.

@@ -72,16 +72,7 @@ impl FakeRobot {
     /// Listens on `endpoint`.
     pub async fn start_on(id: &str, endpoint: &str, telemetry_hz: f64) -> FakeRobot {
         let endpoint = endpoint.to_string();
-        let mut config = zenoh::Config::default();
-        for (k, v) in [
-            ("mode", r#""peer""#.to_string()),
-            ("listen/endpoints", format!(r#"["{endpoint}"]"#)),
-            ("connect/endpoints", "[]".to_string()),
-            ("scouting/multicast/enabled", "false".to_string()),
-            ("scouting/gossip/enabled", "false".to_string()),
-        ] {
-            config.insert_json5(k, &v).expect("fake robot config");
-        }
+        let config = stoch_test_support::zenoh_config("peer", std::slice::from_ref(&endpoint), &[]);
         let session = zenoh::open(config).await.expect("fake robot session");
         let keys = Keys::new(id).expect("robot id");
         let status = Arc::new(Mutex::new(initial_status()));
@@ -244,28 +235,4 @@ impl FakeRobot {
         }
         let _ = self.session.close().await;
     }
-}
-
-/// Not a test: runs the fake robot on a fixed port so that the dashboard can be tried by hand
-/// before the real robot's node exists:
-/// `STOCH_FAKE_PORT=7447 STOCH_FAKE_SECONDS=120 cargo test -p stoch-operator -- --ignored
-/// --nocapture run_fake_robot_by_hand`, then `stoch-operator` in another terminal.
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "manual: a fake robot for trying the dashboard by hand"]
-async fn run_fake_robot_by_hand() {
-    let port: u16 = std::env::var("STOCH_FAKE_PORT")
-        .ok()
-        .and_then(|p| p.parse().ok())
-        .unwrap_or(7447);
-    let seconds: u64 = std::env::var("STOCH_FAKE_SECONDS")
-        .ok()
-        .and_then(|p| p.parse().ok())
-        .unwrap_or(60);
-    let robot = FakeRobot::start_on("stoch", &format!("tcp/127.0.0.1:{port}"), 50.0).await;
-    println!(
-        "fake robot {} on {} for {seconds} s",
-        robot.id, robot.endpoint
-    );
-    tokio::time::sleep(Duration::from_secs(seconds)).await;
-    robot.stop().await;
 }

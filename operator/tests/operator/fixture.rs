@@ -1,4 +1,5 @@
-//! Synthetic telemetry (a 2 Hz trot from DESIGN.md's default weights and the corrected IK) and
+//! Synthetic telemetry (a 2 Hz trot from the default weights and the corrected IK of
+//! docs/control-law.md) and
 //! a fixed dashboard state for the snapshot tests.
 
 use std::f64::consts::PI;
@@ -29,7 +30,7 @@ fn foot(phase: f64) -> (f64, f64) {
     (dot(&WX), dot(&WY))
 }
 
-/// Knee-back IK for l1 = l2 (DESIGN.md 4.4): (hip, shank absolute angle).
+/// Knee-back IK for l1 = l2 (docs/control-law.md, section IK and FK): (hip, shank absolute angle).
 fn ik(x: f64, y: f64) -> (f64, f64) {
     let r2 = x * x + y * y;
     let c = ((r2 - 2.0 * L * L) / (2.0 * L * L)).clamp(-1.0, 1.0);
@@ -105,6 +106,7 @@ pub fn status(tick: u64) -> Status {
         faults: vec![stoch_protocol::Fault::from_name("stuck-joint:fr-knee")],
         watchdog: Watchdog::Ok,
         active_operator: Some("laptop".to_string()),
+        controlled_by: Some("laptop".to_string()),
         accepted_commands: 42,
         rejected_commands: 1,
         ..Status::default()
@@ -131,7 +133,7 @@ pub fn message(robot: &str, message: Message, t: f64) -> AppEvent {
 /// The fixed state the snapshots render: robot `dog1` walking a 2 Hz trot for 10 s, with a
 /// fault, a rejection in the log, and a frequency step asked for but not yet in force.
 pub fn dashboard_app() -> App {
-    let mut app = App::new("laptop", None);
+    let mut app = App::new("laptop", Some("dog1".to_string()));
     let robot = "dog1";
     let mut feed = |e: AppEvent| {
         let _ = app.apply(e);

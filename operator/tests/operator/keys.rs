@@ -29,10 +29,15 @@ fn press(app: &mut App, k: KeyEvent) -> Vec<Effect> {
     app.apply(AppEvent::Key(k))
 }
 
+/// The one command `k` queued for publishing (the outbox is emptied first).
 fn published(app: &mut App, k: KeyEvent) -> Command {
-    match press(app, k).as_slice() {
-        [Effect::Publish(c)] => c.clone(),
-        other => panic!("expected one publish for {k:?}, got {other:?}"),
+    app.outbox.clear();
+    let effects = press(app, k);
+    assert!(effects.is_empty(), "{effects:?}");
+    let queued: Vec<Command> = app.outbox.queued().map(|o| o.command.clone()).collect();
+    match queued.as_slice() {
+        [c] => c.clone(),
+        other => panic!("expected one command queued for {k:?}, got {other:?}"),
     }
 }
 
@@ -214,6 +219,7 @@ fn asked_values_start_from_the_status_or_the_defaults() {
 fn without_a_robot_nothing_is_published() {
     let mut app = App::new("laptop", None);
     assert!(press(&mut app, key(KeyCode::Up)).is_empty());
+    assert_eq!(app.outbox.queued().count(), 0);
     let last = app
         .log
         .last()

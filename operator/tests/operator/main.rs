@@ -4,13 +4,21 @@
 //! the real robot): it speaks the protocol through `stoch-protocol`, nothing more. `real_robot`
 //! runs the same commands against the real robot on the simulated bus, started in-process.
 
+mod authority;
 mod cli;
 mod common;
 mod fake_robot;
 mod fixture;
+mod foxglove;
+mod gamepad;
+mod gamepad_reducer;
 mod heartbeat;
+// These two start the real robot in-process, which only the `demo` feature links.
+#[cfg(feature = "demo")]
 mod hold;
 mod keys;
+mod outbox;
+#[cfg(feature = "demo")]
 mod real_robot;
 mod record;
 mod reducer;

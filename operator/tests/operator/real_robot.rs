@@ -33,6 +33,7 @@ fn options(
         value: value.to_string(),
         timeout: Duration::from_secs(5),
         local_check,
+        operator: None,
     }
 }
 

@@ -50,17 +50,19 @@ async fn records_an_mcap_with_one_json_channel_per_topic() {
 
     // Messages: counts per channel match what the recorder says it wrote.
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut ticks: BTreeMap<String, Vec<u64>> = BTreeMap::new();
     for message in mcap::MessageStream::new(&bytes).expect("stream") {
         let message = message.expect("message");
         let topic = message.channel.topic.clone();
         let json: serde_json::Value = serde_json::from_slice(&message.data).expect("JSON message");
-        assert!(json["tick"].is_u64());
+        let tick = json["tick"].as_u64().expect("every message has a tick");
         stoch_protocol::decode(&topic, Some("application/json"), &message.data).expect("decodes");
         assert!(
             message.log_time > 1_600_000_000_000_000_000,
             "wall-clock log time"
         );
-        *counts.entry(topic).or_default() += 1;
+        *counts.entry(topic.clone()).or_default() += 1;
+        ticks.entry(topic).or_default().push(tick);
     }
     let stats = file.stats.expect("statistics");
     assert_eq!(stats.message_count, summary.total());
@@ -68,20 +70,38 @@ async fn records_an_mcap_with_one_json_channel_per_topic() {
         let key = format!("stoch/{id}/{suffix}");
         assert_eq!(counts.get(&key).copied().unwrap_or(0), *n, "{key}");
     }
-    // About 2 s of 20 Hz telemetry, 2 Hz loop health, 1 Hz limits and status.
-    let c = |s: &str| summary.counts.get(s).copied().unwrap_or(0);
+    // No rate window on the wall clock: what was recorded is checked against the fake's own
+    // tick numbering. Each tick it publishes joints, cpg and imu in that order, loop health on
+    // every 10th tick and limits on every 20th; the recording starts and stops between two
+    // puts, so the three per-tick topics differ by at most one frame at each end.
+    let of = |topic: &str| {
+        ticks
+            .get(&format!("stoch/{id}/{topic}"))
+            .cloned()
+            .unwrap_or_default()
+    };
+    let joints = of("telemetry/joints");
+    assert!(!joints.is_empty(), "{:?}", summary.counts);
     assert!(
-        (20..=50).contains(&c("telemetry/joints")),
-        "{:?}",
-        summary.counts
+        joints.windows(2).all(|w| w[1] > w[0]),
+        "in tick order: {joints:?}"
     );
-    assert_eq!(c("telemetry/joints"), c("telemetry/cpg"));
-    assert!(
-        c("telemetry/loop") >= 2 && c("telemetry/limits") >= 1 && c("status") >= 1,
-        "{:?}",
-        summary.counts
-    );
-    assert_eq!(c("events"), 0);
+    for topic in ["telemetry/cpg", "telemetry/imu"] {
+        let other = of(topic);
+        let missing = joints.iter().filter(|t| !other.contains(t)).count();
+        let extra = other.iter().filter(|t| !joints.contains(t)).count();
+        assert!(
+            missing <= 2 && extra <= 2,
+            "{topic}: {other:?} vs joints {joints:?}"
+        );
+    }
+    assert!(of("telemetry/loop").iter().all(|t| t % 10 == 0));
+    assert!(of("telemetry/limits").iter().all(|t| t % 20 == 0));
+    let inner = |t: &&u64| joints.first() < Some(*t) && Some(*t) < joints.last();
+    let tenths = joints.iter().filter(|t| inner(t) && *t % 10 == 0).count();
+    let loops = of("telemetry/loop").iter().filter(|t| inner(t)).count();
+    assert_eq!(loops, tenths, "a loop frame for every 10th tick recorded");
+    assert_eq!(summary.counts.get("events").copied().unwrap_or(0), 0);
 }
 
 #[test]

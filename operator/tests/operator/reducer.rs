@@ -4,8 +4,9 @@ use std::time::Duration;
 
 use ratatui::crossterm::event::KeyCode;
 use stoch_operator::tui::app::LogSource;
+use stoch_operator::tui::drive::ONLY_ROBOT_SETTLE;
 use stoch_operator::tui::{App, AppEvent, Effect};
-use stoch_protocol::{Event, EventKind, JointsFrame, Message};
+use stoch_protocol::{Command, Event, EventKind, JointsFrame, Message};
 
 use super::fixture::{message, status};
 use super::keys::key;
@@ -18,20 +19,38 @@ fn presence(robot: &str, alive: bool, t: f64) -> AppEvent {
     }
 }
 
+fn tick(app: &mut App, t: f64) -> Vec<Effect> {
+    app.apply(AppEvent::Tick {
+        now: Duration::from_secs_f64(t),
+    })
+}
+
+/// Heartbeats waiting in the outbox.
+fn heartbeats(app: &App) -> usize {
+    app.outbox
+        .queued()
+        .filter(|o| matches!(o.command, Command::Heartbeat(_)))
+        .count()
+}
+
 #[test]
-fn the_first_robot_is_driven_and_a_second_one_is_offered() {
+fn with_two_robots_and_none_named_it_drives_neither_until_one_is_chosen() {
     let mut app = App::new("laptop", None);
-    assert_eq!(
-        app.apply(presence("dog1", true, 0.1)),
-        vec![Effect::SelectRobot("dog1".into())]
-    );
-    assert_eq!(app.robot.as_deref(), Some("dog1"));
-    assert!(app.link.alive);
+    assert!(app.apply(presence("dog1", true, 0.1)).is_empty());
     assert!(app.apply(presence("dog2", true, 0.2)).is_empty());
-    assert_eq!(app.robot.as_deref(), Some("dog1"));
-    // Choose dog2 in the selector (robots are sorted: dog1, dog2).
-    app.apply(AppEvent::Key(key(KeyCode::Char('o'))));
+    // Long after the only-robot settle time: still none driven, no heartbeat, no command.
+    for i in 0..100 {
+        assert!(tick(&mut app, 0.3 + f64::from(i) * 0.1).is_empty());
+    }
+    assert_eq!(app.robot, None);
+    assert_eq!(app.outbox.queued().count(), 0);
+    // The list is open, and keys that command say how to choose.
     assert_eq!(app.selector, Some(0));
+    app.apply(AppEvent::Key(key(KeyCode::Char(' '))));
+    assert_eq!(app.outbox.queued().count(), 0);
+    let last = &app.log.last().expect("log").1.text;
+    assert!(last.contains("no robot chosen yet"), "{last}");
+    // Choose dog2 (robots are sorted: dog1, dog2).
     app.apply(AppEvent::Key(key(KeyCode::Down)));
     assert_eq!(
         app.apply(AppEvent::Key(key(KeyCode::Enter))),
@@ -39,9 +58,42 @@ fn the_first_robot_is_driven_and_a_second_one_is_offered() {
     );
     assert_eq!(app.robot.as_deref(), Some("dog2"));
     assert_eq!(app.selector, None);
-    // Its link state starts fresh; the log is kept.
-    assert!(app.status.is_none());
-    assert!(app.log.len() >= 3);
+    assert!(app.link.alive);
+    tick(&mut app, 11.0);
+    assert_eq!(heartbeats(&app), 1);
+    assert!(app.outbox.queued().all(|o| o.robot == "dog2"));
+}
+
+#[test]
+fn the_only_robot_is_driven_after_the_settle_time_and_the_log_says_so() {
+    let mut app = App::new("laptop", None);
+    app.apply(presence("dog1", true, 0.1));
+    assert!(tick(&mut app, 0.5).is_empty(), "not before the settle time");
+    assert_eq!(app.robot, None);
+    let settled = 0.1 + ONLY_ROBOT_SETTLE.as_secs_f64();
+    assert_eq!(
+        tick(&mut app, settled),
+        vec![Effect::SelectRobot("dog1".into())]
+    );
+    assert_eq!(app.robot.as_deref(), Some("dog1"));
+    let last = &app.log.last().expect("log").1.text;
+    assert!(last.contains("dog1 is the only robot present"), "{last}");
+    // A second robot later is offered, not driven.
+    assert!(app.apply(presence("dog2", true, 3.0)).is_empty());
+    assert!(tick(&mut app, 5.0).is_empty());
+    assert_eq!(app.robot.as_deref(), Some("dog1"));
+}
+
+#[test]
+fn a_second_robot_within_the_settle_time_cancels_the_automatic_choice() {
+    let mut app = App::new("laptop", None);
+    app.apply(presence("dog1", true, 0.1));
+    app.apply(presence("dog2", true, 0.6));
+    // One goes away again: two were seen, so the operator still chooses.
+    app.apply(presence("dog2", false, 0.7));
+    assert!(tick(&mut app, 5.0).is_empty());
+    assert_eq!(app.robot, None);
+    assert_eq!(app.selector, Some(0));
 }
 
 #[test]

@@ -81,6 +81,32 @@ fn robot_selector() {
 }
 
 #[test]
+fn with_several_robots_and_none_chosen_the_list_is_open_and_the_header_asks() {
+    let mut app = App::new("laptop", None);
+    for (robot, t) in [("dog1", 0.1), ("dog2", 0.2)] {
+        let _ = app.apply(stoch_operator::tui::AppEvent::Presence {
+            robot: robot.into(),
+            alive: true,
+            at: std::time::Duration::from_secs_f64(t),
+        });
+    }
+    let screen = draw(&app, 120, 40);
+    assert!(
+        screen.contains("2 robots: choose one (o, Enter)"),
+        "{screen}"
+    );
+    assert!(
+        screen.contains("robots (Up/Down, Enter: drive, o: close)"),
+        "{screen}"
+    );
+    assert!(
+        screen.contains("2 robots present: choose one to drive"),
+        "{screen}"
+    );
+    assert!(!screen.contains("> dog"), "none is driven: {screen}");
+}
+
+#[test]
 fn small_terminals_show_a_message_and_never_panic() {
     let app = dashboard_app();
     let screen = draw(&app, 40, 10);

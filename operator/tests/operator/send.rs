@@ -17,6 +17,7 @@ fn options(endpoints: &[&str], robot: Option<&str>, setting: Setting, value: &st
         value: value.to_string(),
         timeout: Duration::from_secs(3),
         local_check: true,
+        operator: None,
     }
 }
 
