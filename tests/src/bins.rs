@@ -28,11 +28,17 @@ pub fn find_in(dir: &Path, name: &str) -> Result<PathBuf, String> {
     }
 }
 
-/// The newest file under `dirs` and its modification time.
+/// The newest file under `dirs` (or among them) and its modification time.
 fn newest_file(dirs: &[PathBuf]) -> Option<(PathBuf, SystemTime)> {
     let mut newest: Option<(PathBuf, SystemTime)> = None;
     let mut stack: Vec<PathBuf> = dirs.to_vec();
     while let Some(dir) = stack.pop() {
+        // A file given directly (a library's lib.rs, say) counts by itself.
+        if let Ok(modified) = std::fs::metadata(&dir).and_then(|m| m.modified()) {
+            if dir.is_file() && newest.as_ref().is_none_or(|(_, t)| modified > *t) {
+                newest = Some((dir.clone(), modified));
+            }
+        }
         let Ok(entries) = std::fs::read_dir(&dir) else {
             continue;
         };
@@ -66,18 +72,30 @@ pub fn check_fresh(binary: &Path, sources: &[PathBuf]) -> Result<(), String> {
     }
 }
 
-/// `src/` and `Cargo.toml` of each workspace package named.
+/// `src/` of each workspace package named. The first is the binary's own
+/// package; of the others (its libraries) a binary's own sources (`src/main.rs`, `src/bin/`)
+/// are left out, since changing them does not rebuild a binary that only links the library.
 fn sources(packages: &[&str]) -> Vec<PathBuf> {
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    packages
-        .iter()
-        .flat_map(|p| {
-            [
-                workspace.join(p).join("src"),
-                workspace.join(p).join("Cargo.toml"),
-            ]
-        })
-        .collect()
+    let mut roots = Vec::new();
+    for (index, package) in packages.iter().enumerate() {
+        let dir = workspace.join(package);
+        let src = dir.join("src");
+        if index == 0 {
+            roots.push(src);
+            continue;
+        }
+        let Ok(entries) = std::fs::read_dir(&src) else {
+            continue;
+        };
+        roots.extend(
+            entries
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| !p.ends_with("main.rs") && !p.ends_with("bin")),
+        );
+    }
+    roots
 }
 
 /// The path of binary `name` of this build, which depends on `packages`; panics with how to

@@ -1,52 +1,16 @@
 //! Ports, ids, client sessions and the in-process router. Only 127.0.0.1 is ever used.
 
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 use zenoh::{Session, Wait};
 
 use crate::TIMEOUT;
 
-/// A TCP port on 127.0.0.1 that nobody listened on a moment ago (the OS picks it).
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port on 127.0.0.1")
-}
+// Ports, ids and the scouting-off session configuration are shared with the other suites.
+pub use stoch_test_support::{endpoint, free_port, unique_id};
 
-/// `tcp/127.0.0.1:<port>`.
-pub fn endpoint(port: u16) -> String {
-    format!("tcp/127.0.0.1:{port}")
-}
-
-/// An id (robot or operator) no other test of any process uses: `<prefix>-<pid>-<n>`.
-pub fn unique_id(prefix: &str) -> String {
-    static NEXT: AtomicU32 = AtomicU32::new(0);
-    format!(
-        "{prefix}-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::SeqCst)
-    )
-}
-
-/// Zenoh settings every session of these tests has: no multicast or gossip scouting, so
-/// parallel tests never find each other.
 fn config(mode: &str, listen: &[String], connect: &[String]) -> zenoh::Config {
-    let list = |l: &[String]| serde_json::to_string(l).expect("a list of strings");
-    let mut config = zenoh::Config::default();
-    for (key, value) in [
-        ("mode", format!("\"{mode}\"")),
-        ("scouting/multicast/enabled", "false".into()),
-        ("scouting/gossip/enabled", "false".into()),
-        ("listen/endpoints", list(listen)),
-        ("connect/endpoints", list(connect)),
-    ] {
-        config
-            .insert_json5(key, &value)
-            .unwrap_or_else(|e| panic!("zenoh setting {key} = {value}: {e}"));
-    }
-    config
+    stoch_test_support::zenoh_config(mode, listen, connect)
 }
 
 /// A peer session connected to `port` only (a robot listening there), listening on nothing.

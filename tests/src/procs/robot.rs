@@ -45,6 +45,8 @@ pub struct RobotSpec {
     pub config: String,
     /// Let the loop try real-time priority and locked memory (as deployed); off by default.
     pub realtime: bool,
+    /// More command-line flags, after the ones the spec sets.
+    pub extra_args: Vec<String>,
 }
 
 impl RobotSpec {
@@ -55,6 +57,7 @@ impl RobotSpec {
             net: RobotNet::Listen(free_port()),
             config: String::new(),
             realtime: false,
+            extra_args: Vec::new(),
         }
     }
 
@@ -65,6 +68,7 @@ impl RobotSpec {
             net: RobotNet::Client(router_port),
             config: String::new(),
             realtime: false,
+            extra_args: Vec::new(),
         }
     }
 
@@ -72,6 +76,12 @@ impl RobotSpec {
     pub fn with_config(mut self, toml: &str) -> RobotSpec {
         self.config.push_str(toml);
         self.config.push('\n');
+        self
+    }
+
+    /// Adds command-line flags.
+    pub fn with_args(mut self, args: &[&str]) -> RobotSpec {
+        self.extra_args.extend(args.iter().map(|a| a.to_string()));
         self
     }
 
@@ -107,6 +117,7 @@ impl RobotSpec {
                 args.push(endpoint(port));
             }
         }
+        args.extend(self.extra_args.iter().cloned());
         args
     }
 }
@@ -116,6 +127,8 @@ pub struct RobotProc {
     pub spec: RobotSpec,
     pub keys: Keys,
     pub proc: Proc,
+    /// Its `--recorder-dir`: a temporary folder, so tests leave no flight recordings behind.
+    pub recordings: tempfile::TempDir,
 }
 
 impl RobotProc {
@@ -124,13 +137,23 @@ impl RobotProc {
         let keys = Keys::new(&spec.id).expect("a valid robot id");
         let file = temp_file("toml", &spec.config_file());
         let path = file.path().to_string_lossy().into_owned();
+        let recordings = tempfile::Builder::new()
+            .prefix("stoch-recordings-")
+            .tempdir()
+            .expect("a temporary folder for the flight recorder");
         let mut command = Command::new(crate::bins::robot());
         command.args(spec.args(&path));
+        command.arg("--recorder-dir").arg(recordings.path());
         let proc = Proc::spawn(&format!("stoch-robot {}", spec.id), command, vec![file]);
         if let RobotNet::Listen(port) = spec.net {
             wait_listening(port, TIMEOUT);
         }
-        RobotProc { spec, keys, proc }
+        RobotProc {
+            spec,
+            keys,
+            proc,
+            recordings,
+        }
     }
 
     pub fn id(&self) -> &str {

@@ -6,7 +6,7 @@
 
 mod flood;
 mod inputs;
-mod probe;
+pub(crate) mod probe;
 
 use std::time::{Duration, Instant};
 
@@ -38,9 +38,10 @@ fn in_force(s: &Status) -> bool {
         && s.mode == RobotMode::Stand
 }
 
-fn health(feed: &Feed, after: Instant) -> LoopHealth {
+/// The first loop-health report received after `after` and stamped at least `min_stamp_ns`.
+fn health(feed: &Feed, after: Instant, min_stamp_ns: u64) -> LoopHealth {
     let pick = |r: &stoch_tests::wait::Received| match &r.message {
-        Message::Loop(h) if r.at > after => Some(*h),
+        Message::Loop(h) if r.at > after && h.stamp_ns >= min_stamp_ns => Some(*h),
         _ => None,
     };
     feed.until(TIMEOUT, "loop health", pick).1
@@ -61,6 +62,12 @@ fn assert_loop_rate(h0: &LoopHealth, h1: &LoopHealth, flood: &Flood, probe_misse
     );
     let spanned_s = (h1.stamp_ns - h0.stamp_ns) as f64 * 1e-9;
     assert!(spanned_s >= flood.seconds, "the two reports span the flood");
+    let expected_ticks = (spanned_s * h1.rate_hz) as u64;
+    assert!(
+        ticks + missed + 2 >= expected_ticks,
+        "{ticks} ticks and {missed} missed account for {spanned_s:.2} s at {} Hz",
+        h1.rate_hz
+    );
 }
 
 /// Every sample was rejected and counted, none accepted, and the setpoints stayed.
@@ -137,7 +144,7 @@ fn hostile_flood_keeps_the_loop_rate_and_the_setpoints() {
         send(&session, &keys, command);
     }
     let (_, before) = status.status_until(TIMEOUT, "the setpoints in force", in_force);
-    let h0 = health(&loop_health, Instant::now());
+    let h0 = health(&loop_health, Instant::now(), 0);
     let probe = StallProbe::start(h0.rate_hz);
     let _ = events.drain();
     let flood = flood(&session, &keys);
@@ -158,7 +165,10 @@ fn hostile_flood_keeps_the_loop_rate_and_the_setpoints() {
     let (_, after) = status.status_until(TIMEOUT, "a status after the flood", |s| {
         Instant::now() > settled && s.rejected_commands > before.rejected_commands
     });
-    let h1 = health(&loop_health, flood.ended);
+    // Received after the flood is not enough: under load a report stamped before the flood's
+    // end can arrive after it. Its stamp (the robot's clock) must span the flood too.
+    let flood_ns = (flood.seconds * 1e9).ceil() as u64;
+    let h1 = health(&loop_health, flood.ended, h0.stamp_ns + flood_ns);
     let probe_missed = probe.missed();
     assert!(robot.proc.running(), "the robot is alive");
     eprintln!("real-time priority: {}", robot.realtime_granted());

@@ -3,9 +3,14 @@
 //! They need the built binaries: `cargo build --workspace --bins` first (`cargo test
 //! --workspace` builds them too).
 
+mod authority;
 mod common;
+mod dashboard;
+mod hardening;
 mod hostile;
 mod operator_loss;
 mod reconnect;
+mod recorder;
 mod round_trip;
+mod slow_readers;
 mod support;

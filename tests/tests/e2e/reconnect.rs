@@ -6,7 +6,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 use stoch_tests::procs::Line;
-use stoch_tests::{unique_id, OperatorProc, Proc, RobotNet, RobotProc, RobotSpec, Router, TIMEOUT};
+use stoch_tests::{
+    free_port, unique_id, OperatorProc, Proc, RobotNet, RobotProc, RobotSpec, Router, TIMEOUT,
+};
 
 use super::common::secs;
 
@@ -109,4 +111,49 @@ fn router_restarted_robot_and_operators_reconnect_by_themselves() {
     );
     let exit = robot.stop();
     assert!(exit.success(), "{exit}");
+}
+
+#[test]
+fn a_client_robot_started_before_its_router_keeps_trying_then_connects() {
+    let port = free_port();
+    let spec = RobotSpec::client(&unique_id("router-late"), port);
+    let mut robot = RobotProc::start(spec);
+    let deadline = Instant::now() + TIMEOUT;
+    while !robot
+        .proc
+        .stderr_text()
+        .contains("cannot reach a zenoh router")
+    {
+        assert!(robot.proc.running(), "the robot exited instead of retrying");
+        assert!(Instant::now() < deadline, "no retry line from the robot");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _router = Router::open_on(port);
+    // observe() waits for the robot's liveliness token through the router.
+    let _session = robot.observe();
+    assert!(robot
+        .proc
+        .stderr_text()
+        .contains("reached the zenoh router"));
+    assert!(
+        robot.stop().success(),
+        "SIGTERM: it sits, relaxes and exits 0"
+    );
+}
+
+#[test]
+fn a_client_robot_waiting_for_its_router_stops_cleanly_on_sigterm() {
+    let spec = RobotSpec::client(&unique_id("router-never"), free_port());
+    let mut robot = RobotProc::start(spec);
+    let deadline = Instant::now() + TIMEOUT;
+    while !robot
+        .proc
+        .stderr_text()
+        .contains("cannot reach a zenoh router")
+    {
+        assert!(Instant::now() < deadline, "no retry line from the robot");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(robot.stop().success(), "SIGTERM while it waits: exit 0");
+    assert!(robot.proc.stderr_text().contains("while starting"));
 }

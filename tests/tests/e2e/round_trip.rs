@@ -44,7 +44,9 @@ fn round_trip(spec: RobotSpec) {
         s.watchdog == Watchdog::Ok && s.active_operator.as_deref() == Some(operator.as_str())
     });
     for (setting, value, in_force) in STEPS {
+        // As the holder: while it holds control, only its commands act.
         let sent = OperatorProc::new(net, robot.id())
+            .operator(&operator)
             .args(&["send", setting, value, "--timeout", "10"])
             .run(TIMEOUT);
         assert!(

@@ -172,7 +172,7 @@ fn the_credentials_example_is_refused_until_its_comments_are_deleted() {
         )
     };
     let file = with_dictionary(&deploy_file("credentials.example"));
-    let err = match start_robot(&robot_config(&unique_id("sec-example"), &file, Vec::new())) {
+    let err = match start_robot(&robot_config(&unique_id("sec-example"), &file)) {
         Ok(_) => panic!("a robot started with the example dictionary as it is"),
         Err(e) => e,
     };
@@ -186,7 +186,7 @@ fn the_credentials_example_is_refused_until_its_comments_are_deleted() {
         &random_password("viewer"),
     );
     let file = with_dictionary(&edited);
-    let robot = start_robot(&robot_config(&unique_id("sec-example"), &file, Vec::new()))
+    let robot = start_robot(&robot_config(&unique_id("sec-example"), &file))
         .expect("the edited dictionary is accepted");
     robot.stop().expect("stops");
 }

@@ -1,4 +1,4 @@
-//! Security tests (DESIGN.md section 8, issue 6 section 3): the robot configurations shipped in
+//! Security tests (README.md, section Security): the robot configurations shipped in
 //! `deploy/zenoh/` (user/password plus an access-control list; mutual TLS plus an anonymous
 //! read-only listener) run by a robot started in-process, with credentials and certificates
 //! made at test time (`stoch-operator gen-certs`'s code). Each proves that the operator

@@ -36,7 +36,7 @@ pub struct Robot {
 }
 
 /// The shipped configuration with the certificate directory and the ports substituted; the
-/// robot's `[zenoh] listen` is empty, as the README says, so the file's endpoints are used.
+/// robot's `[zenoh]` leaves `listen` out, as the README says, so the file's endpoints are used.
 pub fn start(prefix: &str) -> Robot {
     let dir = tempfile::tempdir().expect("temp dir");
     let certs = make_certs(&dir.path().join("certs"));
@@ -52,7 +52,7 @@ pub fn start(prefix: &str) -> Robot {
         ],
     );
     let id = unique_id(prefix);
-    let robot = start_robot(&robot_config(&id, &file, Vec::new())).expect("the robot starts");
+    let robot = start_robot(&robot_config(&id, &file)).expect("the robot starts");
     Robot {
         robot,
         keys: Keys::new(&id).expect("id"),

@@ -16,6 +16,9 @@ use crate::support::{
 /// the robot's status, its presence token and heartbeat make it the robot's active operator,
 /// and the robot counts the accepted command.
 pub async fn assert_operator_commands(options: &SessionOptions, keys: &Keys, frequency: &str) {
+    // The operator id both `send` and the heartbeats below use: once this operator holds
+    // control (an earlier call on the same robot), the robot obeys only commands naming it.
+    let id = format!("op-{}", std::process::id());
     let line = send(&SendOptions {
         session: options.clone(),
         robot: Some(keys.robot_id().to_string()),
@@ -23,13 +26,13 @@ pub async fn assert_operator_commands(options: &SessionOptions, keys: &Keys, fre
         value: frequency.to_string(),
         timeout: TIMEOUT,
         local_check: true,
+        operator: Some(id.clone()),
     })
     .await
     .unwrap_or_else(|e| panic!("the operator's command should be in force: {e}"));
     assert!(line.contains("Hz"), "{line}");
 
     let session = open(options).await.expect("the operator's session opens");
-    let id = format!("op-{}", std::process::id());
     let _token = session
         .liveliness()
         .declare_token(keys.operator(&id).expect("operator key"))
@@ -161,6 +164,7 @@ pub async fn assert_reads_but_cannot_command(what: &str, options: &SessionOption
         value: "0.5".into(),
         timeout: NO_EFFECT_WAIT,
         local_check: true,
+        operator: None,
     })
     .await
     .expect_err("a read-only client's send is never confirmed");

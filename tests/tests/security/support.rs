@@ -5,7 +5,6 @@
 //! Every robot gets its own id and ports; scouting is off everywhere; every wait has a timeout.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
 use stoch_hardware::HardwareKind;
@@ -30,23 +29,7 @@ pub fn deploy_file(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// A port nobody is listening on (the OS picks it).
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
-
-/// A robot id no other test uses.
-pub fn unique_id(prefix: &str) -> String {
-    static NEXT: AtomicU32 = AtomicU32::new(0);
-    format!(
-        "{prefix}-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::SeqCst)
-    )
-}
+pub use stoch_test_support::{free_port, unique_id};
 
 /// Copies the shipped `deploy/zenoh/<name>` into `dir` with each `(from, to)` replaced. Every
 /// `from` must occur in the file, so a test cannot silently stop testing a path.
@@ -64,18 +47,18 @@ pub fn substituted_copy(name: &str, dir: &Path, replacements: &[(&str, String)])
     path
 }
 
-/// The robot's configuration: the given zenoh file, listening on `listen` (what `[zenoh]
-/// listen` or `--listen` would do in deployment), simulated, no real-time, no scouting.
-pub fn robot_config(id: &str, zenoh_file: &Path, listen: Vec<String>) -> RobotConfig {
+/// The robot's configuration as the README gives it: the given zenoh file, with `[zenoh]`
+/// leaving `listen` and `mode` out so that the file's endpoints are the ones used; simulated,
+/// no real-time, no scouting.
+pub fn robot_config(id: &str, zenoh_file: &Path) -> RobotConfig {
     let mut config = RobotConfig {
         robot_id: id.to_string(),
         ..RobotConfig::default()
     };
     config.realtime.enabled = false;
     config.zenoh.config_file = Some(zenoh_file.to_path_buf());
-    config.zenoh.listen = listen;
-    config.zenoh.multicast_scouting = false;
-    config.zenoh.gossip_scouting = false;
+    config.zenoh.multicast_scouting = Some(false);
+    config.zenoh.gossip_scouting = Some(false);
     config
 }
 

@@ -61,7 +61,7 @@ pub struct Robot {
 }
 
 /// The shipped configuration with the dictionary path and the port substituted; the robot's
-/// `[zenoh] listen` is empty, as the README says, so the file's endpoint is the one used.
+/// `[zenoh]` leaves `listen` out, as the README says, so the file's endpoint is the one used.
 pub fn start(prefix: &str) -> Robot {
     let dir = tempfile::tempdir().expect("temp dir");
     let operator_password = random_password("operator");
@@ -80,7 +80,7 @@ pub fn start(prefix: &str) -> Robot {
         ],
     );
     let id = unique_id(prefix);
-    let robot = start_robot(&robot_config(&id, &file, Vec::new())).expect("the robot starts");
+    let robot = start_robot(&robot_config(&id, &file)).expect("the robot starts");
     Robot {
         robot,
         keys: Keys::new(&id).expect("id"),
@@ -174,5 +174,45 @@ async fn wrong_or_missing_credentials_are_refused() {
         .expect("the operator's session opens");
     assert!(sees_robot(&session, &r.keys, TIMEOUT).await);
     session.close().await.expect("close");
+    stop_robot(r.robot).await;
+}
+
+/// `stoch-operator send` with a wrong password prints one sentence that says what to check,
+/// not zenoh's multi-line transport dump.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_wrong_password_in_send_is_one_sentence() {
+    let r = start("sec-pw-sentence");
+    let (endpoint, robot) = (r.endpoint.clone(), r.keys.robot_id().to_string());
+    let output = tokio::task::spawn_blocking(move || {
+        std::process::Command::new(stoch_tests::bins::operator())
+            .args([
+                "--connect",
+                &endpoint,
+                "--robot",
+                &robot,
+                "--user",
+                "operator",
+                "--password",
+                "not-the-password",
+                "send",
+                "mode",
+                "stand",
+                "--timeout",
+                "2",
+            ])
+            .stdin(std::process::Stdio::null())
+            .output()
+    })
+    .await
+    .expect("the blocking task")
+    .expect("the operator binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "exit code; stderr: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains("--password"),
+        "it says what to check: {stderr}"
+    );
     stop_robot(r.robot).await;
 }
