@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A Python client of a Stoch robot, through its JSON mirror (DESIGN.md section 3).
+"""A Python client of a Stoch robot, through its JSON mirror (protocol/PROTOCOL.md).
 
 It subscribes to ``stoch/<id>/json/telemetry/**``, ``stoch/<id>/json/status`` and
 ``stoch/<id>/json/events``, checks the JSON shape of every message it receives, sends two JSON
@@ -32,7 +32,7 @@ COMMANDS = (("frequency", 1.5, "frequency_hz"), ("gait", "walk", "gait"))
 
 
 class ShapeError(Exception):
-    """A message that does not have the shape DESIGN.md section 3 promises."""
+    """A message that does not have the shape protocol/PROTOCOL.md promises."""
 
 
 def is_int(value):
@@ -85,6 +85,19 @@ def check_status(msg):
     need(isinstance(msg.get("watchdog"), str), "`watchdog` is not a string")
 
 
+def check_body(msg):
+    """telemetry/body: the physics plant's ground truth (simulation only)."""
+    for field, length in (("position_m", 3), ("velocity_m_s", 3), ("torque_n_m", 8)):
+        values = msg.get(field)
+        need(isinstance(values, list) and len(values) == length,
+             f"`{field}` is not an array of {length}")
+        need(all(is_number(v) for v in values), f"`{field}` holds a non-number")
+    check_numbers(msg, ("roll_rad", "pitch_rad", "yaw_rad", "yaw_rate_rad_s"), "")
+    contacts = msg.get("contacts")
+    need(isinstance(contacts, list) and len(contacts) == 4
+         and all(isinstance(c, bool) for c in contacts), "`contacts` is not an array of 4 booleans")
+
+
 def check_event(msg):
     need(isinstance(msg.get("kind"), str), "`kind` is not a string")
     need(isinstance(msg.get("message"), str), "`message` is not a string")
@@ -96,6 +109,7 @@ CHECKS = {
     "telemetry/imu": lambda msg: None,
     "telemetry/limits": lambda msg: None,
     "telemetry/loop": lambda msg: None,
+    "telemetry/body": check_body,
     "status": check_status,
     "events": check_event,
 }

@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Checks the gait report (stoch-robot sim-report, physics plant, release) against what the
+simulated robot is known to do (SIMULATION.md, section Results). Each bar is the paper's claim
+or the figure measured when it was set, with a margin; a run that falls below one fails CI.
+
+usage: check-sim-report.py DIR/report.json
+"""
+import json
+import sys
+
+SERVO_LIMIT_DEG_S = 461.0
+# The paper's 0.6 m/s within 25 % (issue 10); measured 0.53 m/s at 2.5 Hz.
+TROT_TOP_SPEED_M_S = 0.45
+# Full turn in trot at 2 Hz; measured 0.26 and 0.27 m.
+TURN_RADIUS_M = 0.30
+
+
+def main(path):
+    runs = json.load(open(path))["runs"]
+    failures = []
+
+    def check(ok, message):
+        if not ok:
+            failures.append(message)
+
+    def label(r):
+        to = f">{r['to_gait']}" if r.get("to_gait") else ""
+        return (f"{r['kind']} {r['gait']}{to} {r['frequency_hz']:.1f} Hz "
+                f"amp {r['amplitude']:+.1f} turn {r['turn']:+.1f}")
+
+    for r in runs:
+        check(not r["fell"], f"{label(r)} fell ({r['fall_reason']} at {r['fall_time_s']} s)")
+        check(r["peak_commanded_speed_deg_s"] <= SERVO_LIMIT_DEG_S + 1e-6,
+              f"{label(r)}: commanded {r['peak_commanded_speed_deg_s']:.0f} deg/s")
+        check(not r["faults"], f"{label(r)}: loop faults {r['faults']}")
+
+    def find(kind, gait, frequency_hz, amplitude=1.0, turn=0.0):
+        for r in runs:
+            if (r["kind"], r["gait"]) == (kind, gait) and abs(r["frequency_hz"] - frequency_hz) < 1e-9 \
+                    and abs(r["amplitude"] - amplitude) < 1e-9 and abs(r["turn"] - turn) < 1e-9:
+                return r
+        failures.append(f"no run {kind} {gait} {frequency_hz} Hz amp {amplitude} turn {turn}")
+        return None
+
+    top = find("gait", "trot", 2.5)
+    if top:
+        check(top["forward_speed_m_s"] >= TROT_TOP_SPEED_M_S,
+              f"trot at 2.5 Hz: {top['forward_speed_m_s']:.3f} m/s < {TROT_TOP_SPEED_M_S}")
+    for frequency_hz in (1.0, 1.5, 2.0, 2.5, 3.0):
+        r = find("gait", "trot", frequency_hz)
+        if r:
+            check(r["forward_speed_m_s"] > 0.15,
+                  f"trot at {frequency_hz} Hz: {r['forward_speed_m_s']:.3f} m/s forward")
+    for turn, sign in ((1.0, 1.0), (-1.0, -1.0)):
+        r = find("turn", "trot", 2.0, turn=turn)
+        if r:
+            check(sign * r["yaw_rate_rad_s"] > 0.3,
+                  f"turn {turn:+}: yaw rate {r['yaw_rate_rad_s']:.3f} rad/s")
+            radius = r["turning_radius_m"]
+            check(radius is not None and radius < TURN_RADIUS_M,
+                  f"turn {turn:+}: radius {radius} m (bar {TURN_RADIUS_M} m)")
+    back = find("amplitude", "trot", 2.0, amplitude=-1.0)
+    if back:
+        check(back["forward_speed_m_s"] < -0.2,
+              f"amplitude -1: {back['forward_speed_m_s']:.3f} m/s")
+
+    print(f"{len(runs)} runs checked, {len(failures)} failures")
+    for f in failures:
+        print(f"  {f}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))
