@@ -35,6 +35,12 @@ fn main() {
                 .expect("a fixed message encodes"),
         ),
         (
+            "odometry",
+            odometry()
+                .encode(Format::Postcard)
+                .expect("a fixed message encodes"),
+        ),
+        (
             "limits",
             limits()
                 .encode(Format::Postcard)

@@ -14,7 +14,9 @@ use crate::error::{DecodeError, EncodeError, PayloadError};
 use crate::keys::{parse_key, TelemetryKind};
 use crate::schema::{parse_encoding, Format, Schema};
 use crate::status::{Event, Info, Status};
-use crate::telemetry::{BodyFrame, CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth};
+use crate::telemetry::{
+    BodyFrame, CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth, OdometryFrame,
+};
 use crate::MAX_PAYLOAD_BYTES;
 
 /// A payload type with one fixed schema: every telemetry frame, status, events and info.
@@ -77,6 +79,7 @@ wire_message! {
     LimitsFrame => Schema::Telemetry(TelemetryKind::Limits),
     LoopHealth => Schema::Telemetry(TelemetryKind::Loop),
     BodyFrame => Schema::Telemetry(TelemetryKind::Body),
+    OdometryFrame => Schema::Telemetry(TelemetryKind::Odometry),
     Status => Schema::Status,
     Event => Schema::Events,
     Info => Schema::Info,
@@ -113,6 +116,7 @@ pub enum Message {
     Limits(LimitsFrame),
     Loop(LoopHealth),
     Body(BodyFrame),
+    Odometry(OdometryFrame),
     Status(Status),
     Event(Event),
     Info(Info),
@@ -128,6 +132,7 @@ impl Message {
             Message::Limits(m) => m.stamp_ns,
             Message::Loop(m) => m.stamp_ns,
             Message::Body(m) => m.stamp_ns,
+            Message::Odometry(m) => m.stamp_ns,
             Message::Status(m) => m.stamp_ns,
             Message::Event(m) => m.stamp_ns,
             Message::Command(_) | Message::Info(_) => return None,
@@ -143,6 +148,7 @@ impl Message {
             Message::Limits(_) => LimitsFrame::SCHEMA,
             Message::Loop(_) => LoopHealth::SCHEMA,
             Message::Body(_) => BodyFrame::SCHEMA,
+            Message::Odometry(_) => OdometryFrame::SCHEMA,
             Message::Status(_) => Status::SCHEMA,
             Message::Event(_) => Event::SCHEMA,
             Message::Info(_) => Info::SCHEMA,
@@ -158,6 +164,7 @@ impl Message {
             Message::Limits(m) => m.encode(format),
             Message::Loop(m) => m.encode(format),
             Message::Body(m) => m.encode(format),
+            Message::Odometry(m) => m.encode(format),
             Message::Status(m) => m.encode(format),
             Message::Event(m) => m.encode(format),
             Message::Info(m) => m.encode(format),
@@ -187,6 +194,7 @@ pub fn decode_schema(
         Schema::Telemetry(TelemetryKind::Limits) => d(e, p, Message::Limits),
         Schema::Telemetry(TelemetryKind::Loop) => d(e, p, Message::Loop),
         Schema::Telemetry(TelemetryKind::Body) => d(e, p, Message::Body),
+        Schema::Telemetry(TelemetryKind::Odometry) => d(e, p, Message::Odometry),
         Schema::Status => d(e, p, Message::Status),
         Schema::Events => d(e, p, Message::Event),
         Schema::Info => d(e, p, Message::Info),

@@ -84,16 +84,19 @@ pub enum TelemetryKind {
     Loop,
     /// Simulation only: the physics plant's ground truth.
     Body,
+    /// The robot's own estimate of its planar motion (leg kinematics and IMU).
+    Odometry,
 }
 
 impl TelemetryKind {
-    pub const ALL: [TelemetryKind; 6] = [
+    pub const ALL: [TelemetryKind; 7] = [
         TelemetryKind::Joints,
         TelemetryKind::Cpg,
         TelemetryKind::Imu,
         TelemetryKind::Limits,
         TelemetryKind::Loop,
         TelemetryKind::Body,
+        TelemetryKind::Odometry,
     ];
 
     /// Last key segment, e.g. `"joints"`.
@@ -105,6 +108,7 @@ impl TelemetryKind {
             TelemetryKind::Limits => "limits",
             TelemetryKind::Loop => "loop",
             TelemetryKind::Body => "body",
+            TelemetryKind::Odometry => "odometry",
         }
     }
 
@@ -365,7 +369,7 @@ pub enum KeyError {
     BadId { key: String, error: IdError },
     #[error(
         "key {key:?} is not a Stoch v1 key; after stoch/<id>/ expected cmd/<gait|frequency|\
-         amplitude|turn|height|mode|heartbeat|take-control>, telemetry/<joints|cpg|imu|limits|loop|body>, status, \
+         amplitude|turn|height|mode|heartbeat|take-control>, telemetry/<joints|cpg|imu|limits|loop|body|odometry>, status, \
          events, info, alive or operators/<op-id>, optionally under json/"
     )]
     Unknown { key: String },

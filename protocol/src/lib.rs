@@ -87,6 +87,7 @@ pub use status::{
 };
 pub use telemetry::{
     BodyFrame, CpgFrame, ImuFrame, Joint, JointSample, JointsFrame, Leg, LimitsFrame, LoopHealth,
+    OdometryFrame,
 };
 
 /// The protocol reference, `protocol/PROTOCOL.md` (its Rust example is a doctest).

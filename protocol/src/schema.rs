@@ -80,13 +80,14 @@ schema_table! {
     Schema::Telemetry(TelemetryKind::Limits) => "telemetry/limits",
     Schema::Telemetry(TelemetryKind::Loop) => "telemetry/loop",
     Schema::Telemetry(TelemetryKind::Body) => "telemetry/body",
+    Schema::Telemetry(TelemetryKind::Odometry) => "telemetry/odometry",
     Schema::Status => "status",
     Schema::Events => "events",
     Schema::Info => "info",
 }
 
 impl Schema {
-    /// All 17 schemas: 8 commands, 6 telemetry, status, events, info.
+    /// All 18 schemas: 8 commands, 7 telemetry, status, events, info.
     pub fn all() -> impl Iterator<Item = Schema> {
         let commands = CommandKind::ALL.into_iter().map(Schema::Command);
         let telemetry = TelemetryKind::ALL.into_iter().map(Schema::Telemetry);

@@ -122,6 +122,30 @@ pub struct BodyFrame {
     pub torque_n_m: [f64; 8],
 }
 
+/// `telemetry/odometry`, every tick: where the robot thinks it is, from its own sensors only (leg
+/// kinematics of the stance feet, the gyro and the IMU's roll and pitch), never from the
+/// simulation's ground truth. Start frame: the robot's position and heading when the loop
+/// started, x forward, y left. The estimate keeps integrating across modes; it is reset only
+/// when the robot (re)starts.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct OdometryFrame {
+    pub tick: u64,
+    pub stamp_ns: u64,
+    /// The point midway between the hip axes, start frame: x, y, m.
+    pub position_m: [f64; 2],
+    /// Heading in the start frame, rad, in [-π, π] (positive: turned left).
+    pub yaw_rad: f64,
+    /// Velocity over the ground in the body's heading frame: forward, left, m/s.
+    pub velocity_m_s: [f64; 2],
+    /// Rate of the heading, rad/s (positive: turning left).
+    pub yaw_rate_rad_s: f64,
+    /// Path length travelled since start, m (the denominator of drift figures).
+    pub distance_m: f64,
+    /// The legs whose kinematics made this tick's velocity, FL FR HL HR; none: the velocity
+    /// is the last estimate, decaying.
+    pub stance: [bool; 4],
+}
+
 /// `telemetry/limits`, on change and 1 Hz.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct LimitsFrame {

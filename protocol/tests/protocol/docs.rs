@@ -20,7 +20,7 @@ fn examples() -> Vec<(&'static str, &'static str)> {
 #[test]
 fn every_json_example_decodes() {
     let found = examples();
-    assert_eq!(found.len(), 10);
+    assert_eq!(found.len(), 11);
     for (key, json) in &found {
         let m = decode(key, Some("application/json"), json.as_bytes())
             .unwrap_or_else(|e| panic!("{key}: {e}"));

@@ -78,6 +78,19 @@ pub fn body() -> BodyFrame {
     }
 }
 
+pub fn odometry() -> OdometryFrame {
+    OdometryFrame {
+        tick: 131,
+        stamp_ns: 132,
+        position_m: [2.5, -0.75],
+        yaw_rad: -0.5,
+        velocity_m_s: [0.25, -0.03125],
+        yaw_rate_rad_s: 0.125,
+        distance_m: 3.0,
+        stance: [false, true, true, false],
+    }
+}
+
 pub fn limits() -> LimitsFrame {
     LimitsFrame {
         tick: 9,

@@ -31,6 +31,7 @@ fn builders_give_the_keys_of_section_3() {
             "stoch/stoch/telemetry/limits",
             "stoch/stoch/telemetry/loop",
             "stoch/stoch/telemetry/body",
+            "stoch/stoch/telemetry/odometry",
         ]
     );
     assert_eq!(k.cmd_all(), "stoch/stoch/cmd/**");

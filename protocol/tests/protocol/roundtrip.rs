@@ -56,6 +56,8 @@ roundtrips! {
     imu: s::imu(),
     limits: s::limits(),
     loop_health: s::loop_health(),
+    body: s::body(),
+    odometry: s::odometry(),
     status: s::status(),
     event: s::event(),
     info: s::info(),

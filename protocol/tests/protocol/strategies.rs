@@ -102,6 +102,26 @@ pub fn body() -> impl Strategy<Value = BodyFrame> {
         )
 }
 
+pub fn odometry() -> impl Strategy<Value = OdometryFrame> {
+    (
+        (any::<u64>(), any::<u64>(), prop::array::uniform2(f())),
+        (f(), prop::array::uniform2(f()), f(), f()),
+        any::<[bool; 4]>(),
+    )
+        .prop_map(
+            |((tick, stamp_ns, p), (yaw, v, w, d), stance)| OdometryFrame {
+                tick,
+                stamp_ns,
+                position_m: p,
+                yaw_rad: yaw,
+                velocity_m_s: v,
+                yaw_rate_rad_s: w,
+                distance_m: d,
+                stance,
+            },
+        )
+}
+
 pub fn imu() -> impl Strategy<Value = ImuFrame> {
     (
         any::<u64>(),
@@ -408,6 +428,7 @@ pub fn message() -> impl Strategy<Value = Message> {
         limits().prop_map(Message::Limits),
         loop_health().prop_map(Message::Loop),
         body().prop_map(Message::Body),
+        odometry().prop_map(Message::Odometry),
         status().prop_map(Message::Status),
         event().prop_map(Message::Event),
         info().prop_map(Message::Info),
