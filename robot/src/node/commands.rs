@@ -12,12 +12,11 @@ use crate::runtime::clock::monotonic_now_ns;
 use crate::runtime::mailbox::{DesiredState, MailboxWriter};
 use crate::runtime::record::LoopStatus;
 use crate::safety::OperatorToken;
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use std::sync::{Mutex, MutexGuard, OnceLock};
 use stoch_protocol::status::{
     ControlCause, Event, EventDetail, EventKind, OperatorChange, RejectReason, Status, Watchdog,
 };
-use stoch_protocol::{decode_command_at, decode_sender, Command, CommandError, Heartbeat, Keys};
-use zenoh::Wait;
+use stoch_protocol::{decode_command_at, decode_sender, Command, CommandError, Heartbeat};
 
 pub use super::operators::MAX_OPERATORS;
 
@@ -463,26 +462,4 @@ impl NodeState {
             self.push_event(event);
         }
     }
-}
-
-/// Subscribes to `stoch/<id>/cmd/**`; a sample's attachment names its sender.
-pub fn declare(
-    session: &zenoh::Session,
-    keys: &Keys,
-    shared: Arc<NodeShared>,
-) -> zenoh::Result<zenoh::pubsub::Subscriber<()>> {
-    session
-        .declare_subscriber(keys.cmd_all())
-        .callback(move |sample| {
-            let encoding = sample.encoding().to_string();
-            let payload = sample.payload().to_bytes();
-            let attachment = sample.attachment().map(|a| a.to_bytes());
-            shared.on_command_from(
-                sample.key_expr().as_str(),
-                Some(encoding.as_str()),
-                attachment.as_deref(),
-                &payload,
-            );
-        })
-        .wait()
 }

@@ -10,6 +10,7 @@
 //! None of this runs on the control thread.
 
 pub mod authority;
+pub mod command_subscribers;
 pub mod commands;
 pub mod events;
 pub mod operators;
@@ -33,7 +34,7 @@ pub struct RobotNode {
     session: zenoh::Session,
     stop: Arc<AtomicBool>,
     publisher: Option<std::thread::JoinHandle<()>>,
-    _commands: zenoh::pubsub::Subscriber<()>,
+    _commands: command_subscribers::CommandSubscribers,
     _operators: zenoh::pubsub::Subscriber<()>,
     _info: queryable::InfoQueryables,
     _alive: zenoh::liveliness::LivelinessToken,
@@ -68,7 +69,7 @@ impl RobotNode {
             .map_err(|e| zenoh::Error::from(format!("cannot start the telemetry thread: {e}")))?;
         let wake = publisher.thread().clone();
         shared.set_wake(wake.clone());
-        let commands = commands::declare(&session, &keys, shared.clone())?;
+        let commands = command_subscribers::declare(&session, &keys, shared.clone())?;
         let operators = operators::declare(&session, &keys, shared.clone())?;
         let info = queryable::declare(&session, &keys, info)?;
         let alive = session.liveliness().declare_token(keys.alive()).wait()?;

@@ -337,3 +337,38 @@ fn a_flood_of_bad_commands_is_summarised_not_echoed() {
         "{individual} rejection events for 301 bad commands"
     );
 }
+
+/// The robot subscribes to each command key and to `cmd/**` for the rest: every sample must be
+/// handled exactly once, whichever subscriptions it matches.
+#[test]
+fn each_command_is_handled_once_and_other_cmd_keys_are_rejected_once() {
+    let f = Fixture::new("once");
+    let status_sub = f.subscribe(f.keys.status());
+    let before: Status = f.next(&status_sub);
+    let frequency_key = f.keys.cmd(stoch_protocol::CommandKind::Frequency);
+    send(&f.session, &f.keys, &Command::Frequency(1.5));
+    for key in [
+        format!("stoch/{}/cmd/bogus", f.keys.robot_id()),
+        format!("{frequency_key}/extra"),
+        format!("stoch/{}/cmd/*", f.keys.robot_id()),
+    ] {
+        send_raw(&f.session, &key, Some("application/json"), b"1.2".to_vec());
+    }
+    // Samples from one session are handled in order, so once the last command is counted
+    // every sample before it has been handled.
+    send(&f.session, &f.keys, &Command::Frequency(1.25));
+    let deadline = Instant::now() + TIMEOUT;
+    let status = loop {
+        assert!(
+            Instant::now() < deadline,
+            "the last command was never counted"
+        );
+        let status: Status = f.next(&status_sub);
+        if status.accepted_commands >= before.accepted_commands + 2 {
+            break status;
+        }
+    };
+    assert_eq!(status.accepted_commands, before.accepted_commands + 2);
+    assert_eq!(status.rejected_commands, before.rejected_commands + 3);
+    assert_eq!(status.frequency_hz, 1.25);
+}
