@@ -13,6 +13,9 @@ SERVO_LIMIT_DEG_S = 461.0
 TROT_TOP_SPEED_M_S = 0.45
 # Full turn in trot at 2 Hz; measured 0.26 and 0.27 m.
 TURN_RADIUS_M = 0.30
+# Bound and gallop walk forward (paper IV) across their 1.5 to 2.5 Hz band; measured 0.105 to
+# 0.182 m/s with the pitch-compensating front path (SIMULATION.md, section Bound).
+BOUND_GALLOP_SPEED_M_S = 0.05
 
 
 def main(path):
@@ -51,6 +54,12 @@ def main(path):
         if r:
             check(r["forward_speed_m_s"] > 0.15,
                   f"trot at {frequency_hz} Hz: {r['forward_speed_m_s']:.3f} m/s forward")
+    for gait in ("bound", "gallop"):
+        for frequency_hz in (1.5, 2.0, 2.5):
+            r = find("gait", gait, frequency_hz)
+            if r:
+                check(r["forward_speed_m_s"] > BOUND_GALLOP_SPEED_M_S,
+                      f"{gait} at {frequency_hz} Hz: {r['forward_speed_m_s']:.3f} m/s forward")
     for turn, sign in ((1.0, 1.0), (-1.0, -1.0)):
         r = find("turn", "trot", 2.0, turn=turn)
         if r:

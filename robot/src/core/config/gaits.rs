@@ -45,6 +45,51 @@ impl LegPaths {
     }
 }
 
+/// The hind legs' path of `bound` and `gallop` (their shared weights): the high-duty 75 %
+/// stance and 0.07 m sweep, with the stance 1 cm shallower (y ≈ −0.197 m) and a low 2 cm swing.
+/// With the front path below this holds the trunk about 3.5° nose-up between front and hind
+/// pair, against the nose-down pitch of the front swing (SIMULATION.md, section Bound, gallop
+/// and pronk).
+pub const PITCH_COMP_HIND: PathWeightsConfig = PathWeightsConfig {
+    weights_x: [0.0004, 0.0196, 0.0185, 0.00984, -0.00067, -0.00286],
+    weights_y: [-0.19729, 0.00372, -0.0034, 0.00039, -0.00398, -0.00213],
+};
+
+/// The front legs' path of `bound` and `gallop`: the same x as [`PITCH_COMP_HIND`], y fitted to
+/// a 0.5 cm deeper stance and a 9 cm half-sine swing target, which the six-term basis turns into
+/// a swing top 6 cm above mid-stance and a stance that reaches 4 cm below the touchdown point
+/// early on. While the front pair swings only the hind pair carries the trunk, 0.125 m behind
+/// the centre of mass, and the front hips drop (1.3 cm traced with the old 1.9 cm lift): the
+/// high swing clears that drop, and the deep early stance lifts the front back up after it.
+/// Both were needed: with the old front path the swing feet dragged forward on the floor and
+/// the bound crept backwards.
+pub const PITCH_COMP_FRONT: PathWeightsConfig = PathWeightsConfig {
+    weights_x: [0.0004, 0.0196, 0.0185, 0.00984, -0.00067, -0.00286],
+    weights_y: [-0.2028, 0.01676, -0.01528, 0.00177, -0.01791, -0.00958],
+};
+
+/// The per-leg paths a gait has by default: the pitch-compensating front path for the gaits
+/// whose front pair swings together (bound, gallop).
+pub fn default_legs(gait: Gait) -> LegPaths {
+    match gait {
+        Gait::Bound | Gait::Gallop => LegPaths {
+            fl: Some(PITCH_COMP_FRONT),
+            fr: Some(PITCH_COMP_FRONT),
+            ..LegPaths::default()
+        },
+        _ => LegPaths::default(),
+    }
+}
+
+/// The shared path weights a gait has by default (the hind path where [`default_legs`] gives
+/// the front legs their own).
+fn default_shared_weights(gait: Gait) -> PathWeights {
+    match gait {
+        Gait::Bound | Gait::Gallop => PITCH_COMP_HIND.into(),
+        _ => default_weights(gait),
+    }
+}
+
 /// One gait.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GaitConfig {
@@ -64,13 +109,13 @@ fn legs_are_default(legs: &LegPaths) -> bool {
 
 impl GaitConfig {
     pub fn default_for(gait: Gait) -> Self {
-        let weights = default_weights(gait);
+        let weights = default_shared_weights(gait);
         GaitConfig {
             offsets_cycles: default_offsets_cycles(gait),
             weights_x: weights.x,
             weights_y: weights.y,
             frequency_band_hz: default_frequency_band_hz(gait),
-            legs: LegPaths::default(),
+            legs: default_legs(gait),
         }
     }
 }
@@ -87,14 +132,27 @@ struct GaitOverride {
 }
 
 impl GaitOverride {
+    /// A leg the file names takes the file's path. A leg it leaves out keeps the default's
+    /// per-leg path only while the file leaves the gait's shared weights alone too: a file that
+    /// sets `weights_x` or `weights_y` means that path for every leg it does not name.
     fn merged_onto(self, gait: Gait) -> GaitConfig {
         let base = GaitConfig::default_for(gait);
+        let keeps_default_legs = self.weights_x.is_none() && self.weights_y.is_none();
+        let leg = |ours: Option<PathWeightsConfig>, default: Option<PathWeightsConfig>| {
+            ours.or(default.filter(|_| keeps_default_legs))
+        };
+        let legs = LegPaths {
+            fl: leg(self.legs.fl, base.legs.fl),
+            fr: leg(self.legs.fr, base.legs.fr),
+            hl: leg(self.legs.hl, base.legs.hl),
+            hr: leg(self.legs.hr, base.legs.hr),
+        };
         GaitConfig {
             offsets_cycles: self.offsets_cycles.unwrap_or(base.offsets_cycles),
             weights_x: self.weights_x.unwrap_or(base.weights_x),
             weights_y: self.weights_y.unwrap_or(base.weights_y),
             frequency_band_hz: self.frequency_band_hz.unwrap_or(base.frequency_band_hz),
-            legs: self.legs,
+            legs,
         }
     }
 }
@@ -144,4 +202,53 @@ gait_table! {
     modified_trot_2 => ModifiedTrot2, "modified-trot-2";
     pace => Pace, "pace";
     pronk => Pronk, "pronk";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::config::parse_toml;
+
+    fn gaits(text: &str) -> GaitsConfig {
+        parse_toml(text).expect("a valid gaits table")
+    }
+
+    #[test]
+    fn bound_and_gallop_default_to_the_pitch_compensating_front_path() {
+        for gait in [Gait::Bound, Gait::Gallop] {
+            let gc = GaitConfig::default_for(gait);
+            assert_eq!(gc.legs.fl, Some(PITCH_COMP_FRONT));
+            assert_eq!(gc.legs.fr, Some(PITCH_COMP_FRONT));
+            assert_eq!((gc.legs.hl, gc.legs.hr), (None, None));
+            assert_eq!(gc.weights_y, PITCH_COMP_HIND.weights_y);
+        }
+        assert_eq!(
+            GaitConfig::default_for(Gait::Pronk).legs,
+            LegPaths::default()
+        );
+    }
+
+    #[test]
+    fn a_file_that_leaves_a_gait_out_keeps_its_default_legs() {
+        let parsed = gaits("[trot]\nfrequency_band_hz = [1.0, 2.0]\n");
+        assert_eq!(parsed.bound, GaitConfig::default_for(Gait::Bound));
+        let band_only = gaits("[bound]\nfrequency_band_hz = [1.0, 2.0]\n");
+        assert_eq!(band_only.bound.legs, default_legs(Gait::Bound));
+    }
+
+    #[test]
+    fn a_file_naming_one_leg_keeps_the_other_default_legs() {
+        let parsed = gaits(
+            "[bound.legs.fl]\nweights_x = [0, 0, 0, 0, 0, 0]\nweights_y = [-0.2, 0, 0, 0, 0, 0]\n",
+        );
+        assert_eq!(parsed.bound.legs.fl.map(|p| p.weights_y[0]), Some(-0.2));
+        assert_eq!(parsed.bound.legs.fr, Some(PITCH_COMP_FRONT));
+    }
+
+    #[test]
+    fn a_file_setting_the_shared_path_applies_it_to_every_leg_it_does_not_name() {
+        let parsed = gaits("[gallop]\nweights_y = [-0.2, 0, 0, 0, 0, 0]\n");
+        assert_eq!(parsed.gallop.legs, LegPaths::default());
+        assert_eq!(parsed.gallop.weights_x, PITCH_COMP_HIND.weights_x);
+    }
 }
