@@ -23,7 +23,9 @@ pub const RECORDED_TROT_WEIGHTS: PathWeights = PathWeights {
     y: [-0.2000, -0.0020, -0.0149, -0.0013, -0.0046, -0.0029],
 };
 
-/// The high-duty path of `bound`, `gallop` and `pronk`: stance 75 % of the cycle (flat within
+/// The high-duty path of `pronk`, and the core's fallback for `bound` and `gallop` (their
+/// configured defaults are the pitch-compensating front and hind paths of
+/// `core::config::gaits`, which walk forward where this one creeps back): stance 75 % of the cycle (flat within
 /// 1.1 cm), a 0.069 m sweep and a 1.9 cm lift. With the trot's 58 % stance a fore or hind pair
 /// (or all four feet) is in the air for 42 % of the cycle with the centre of mass 0.125 m
 /// from the support line, and the trunk tips over within 2 s; with 75 % every pair overlaps
