@@ -6,9 +6,11 @@ use serde::{Deserialize, Serialize};
 use crate::readings::JOINT_COUNT;
 pub use physics::{PhysicsParams, PlantKind};
 pub use sim::{SimConfig, SimImuConfig, SimServoConfig, SwitchSide};
+pub use terrain::{PushConfig, PushFrame, TerrainConfig, TerrainKind};
 
 mod physics;
 mod sim;
+mod terrain;
 
 /// A mounting direction: `1` (same sense as the joint) or `-1` (reversed) in TOML.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

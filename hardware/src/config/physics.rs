@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::check_positive;
+use super::terrain::{PushConfig, TerrainConfig};
 
 /// Which plant the simulated bus runs on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -14,7 +15,8 @@ pub enum PlantKind {
     /// Eight servo models (first-order lag, 461°/s) on a fixed body: fast, the default.
     #[default]
     Kinematic,
-    /// A rigid-body multibody robot on a flat floor (`stoch-physics`): it walks, turns and falls.
+    /// A rigid-body multibody robot on the configured terrain (`stoch-physics`): it walks, turns
+    /// and falls.
     Physics,
 }
 
@@ -44,7 +46,7 @@ pub struct PhysicsParams {
     pub shank_mass_kg: f64,
     /// Ball foot radius; the ball's lowest point is the IK's foot point when the shank is vertical.
     pub foot_radius_m: f64,
-    /// Coulomb friction of foot and floor (rubber on a hard floor).
+    /// Coulomb friction of foot and ground, whatever the terrain (rubber on a hard floor).
     pub friction: f64,
     /// Stall torques (paper table I: 29 and 35 kg·cm).
     pub hip_stall_torque_n_m: f64,
@@ -66,6 +68,10 @@ pub struct PhysicsParams {
     /// Rapier solver iterations per 1 ms step: 1 runs 3x faster than rapier's default 4 and
     /// moves the trot's speed by under 5 % (SIMULATION.md, section Solver).
     pub solver_iterations: usize,
+    /// The ground (`[hardware.sim.physics.terrain]`): flat unless asked otherwise.
+    pub terrain: TerrainConfig,
+    /// Shoves on the trunk (`[[hardware.sim.physics.pushes]]`): none unless asked.
+    pub pushes: Vec<PushConfig>,
 }
 
 impl Default for PhysicsParams {
@@ -90,6 +96,8 @@ impl Default for PhysicsParams {
             stop_damping_n_m_s_per_rad: 1.0,
             accel_filter_hz: 44.0,
             solver_iterations: 1,
+            terrain: TerrainConfig::default(),
+            pushes: Vec::new(),
         }
     }
 }
@@ -145,6 +153,10 @@ impl PhysicsParams {
                 key("solver_iterations"),
                 self.solver_iterations
             ));
+        }
+        self.terrain.validate()?;
+        for (index, push) in self.pushes.iter().enumerate() {
+            push.validate(index)?;
         }
         Ok(())
     }
