@@ -17,6 +17,7 @@ pub mod gait;
 pub mod geometry;
 pub mod kinematics;
 pub mod limits;
+pub mod odometry;
 pub mod output;
 pub mod params;
 pub mod servo;

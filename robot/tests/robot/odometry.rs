@@ -1,0 +1,309 @@
+//! The odometry on synthetic legs with known answers: a trunk carried by a trot whose stance
+//! feet stay put on the ground, so the encoders (through IK) see exactly what a rigid robot on
+//! a non-slipping floor would.
+
+use crate::common::{controller, DT_S};
+use std::f64::consts::{PI, TAU};
+use stoch_protocol::Gait;
+use stoch_robot::core::kinematics::LegKinematics;
+use stoch_robot::core::odometry::{
+    ImuSample, Odometry, OdometryInput, PhaseWindow, StanceWindows, STOCH_HIP_SPACING_M,
+};
+use stoch_robot::core::{FootPosition, LEG_COUNT};
+
+const SIDE_Y_M: [f64; LEG_COUNT] = [0.12, -0.12, 0.12, -0.12];
+const HEIGHT_M: f64 = 0.2;
+/// The synthetic trot: period, duty, and FL FR HL HR phase leads (cycles).
+const PERIOD_S: f64 = 0.5;
+const DUTY: f64 = 0.6;
+const OFFSETS: [f64; LEG_COUNT] = [0.0, 0.5, 0.5, 0.0];
+
+fn kinematics() -> LegKinematics {
+    controller().params().kinematics
+}
+
+fn odometry() -> Odometry {
+    Odometry::new(kinematics(), STOCH_HIP_SPACING_M)
+}
+
+/// A trot carrying the trunk at `speed_m_s` forward while turning at `yaw_rate_rad_s`: a stance
+/// foot sweeps back at the speed its side of the trunk moves over the ground (slower on the
+/// inner side), a swing foot comes forward ten times as fast (it must not count).
+struct SyntheticTrot {
+    speed_m_s: f64,
+    yaw_rate_rad_s: f64,
+}
+
+impl SyntheticTrot {
+    fn stance(&self, t_s: f64) -> [bool; LEG_COUNT] {
+        std::array::from_fn(|leg| self.cycle(t_s, leg) < DUTY)
+    }
+
+    fn cycle(&self, t_s: f64, leg: usize) -> f64 {
+        (t_s / PERIOD_S + OFFSETS[leg]).rem_euclid(1.0)
+    }
+
+    fn foot(&self, t_s: f64, leg: usize) -> FootPosition {
+        let side_speed = self.speed_m_s - self.yaw_rate_rad_s * SIDE_Y_M[leg];
+        let stance_s = DUTY * PERIOD_S;
+        let half_sweep_m = 0.5 * side_speed * stance_s;
+        let c = self.cycle(t_s, leg);
+        let x_m = if c < DUTY {
+            half_sweep_m - side_speed * c * PERIOD_S
+        } else {
+            -half_sweep_m + 2.0 * half_sweep_m * (c - DUTY) / (1.0 - DUTY)
+        };
+        let lift_m = if c < DUTY {
+            0.0
+        } else {
+            0.03 * (PI * (c - DUTY) / (1.0 - DUTY)).sin()
+        };
+        FootPosition::new(x_m, -HEIGHT_M + lift_m)
+    }
+
+    fn input(&self, t_s: f64, imu: Option<ImuSample>) -> OdometryInput {
+        let kin = kinematics();
+        OdometryInput {
+            joints: std::array::from_fn(|leg| Some(kin.inverse(self.foot(t_s, leg)).joints)),
+            stance: self.stance(t_s),
+            imu,
+            dt_s: DT_S,
+        }
+    }
+
+    fn gyro(&self) -> Option<ImuSample> {
+        Some(ImuSample {
+            gyro_rad_s: [0.0, 0.0, self.yaw_rate_rad_s],
+            ..ImuSample::default()
+        })
+    }
+}
+
+/// Sets the feet at t = 0 (a zero time step), then runs `ticks` ticks.
+fn run(
+    trot: &SyntheticTrot,
+    ticks: usize,
+    imu: impl Fn(&SyntheticTrot) -> Option<ImuSample>,
+) -> Odometry {
+    let mut odo = odometry();
+    let mut first = trot.input(0.0, imu(trot));
+    first.dt_s = 0.0;
+    odo.step(&first);
+    for tick in 1..=ticks {
+        odo.step(&trot.input(tick as f64 * DT_S, imu(trot)));
+    }
+    odo
+}
+
+#[test]
+fn a_trunk_carried_forward_on_planted_feet_reads_that_speed() {
+    let trot = SyntheticTrot {
+        speed_m_s: 0.3,
+        yaw_rate_rad_s: 0.0,
+    };
+    let mut odo = run(&trot, 0, SyntheticTrot::gyro);
+    for tick in 1..=250 {
+        let e = *odo.step(&trot.input(tick as f64 * DT_S, trot.gyro()));
+        assert!(e.stance.iter().any(|s| *s), "tick {tick}: no leg counted");
+        assert!((e.velocity_m_s[0] - 0.3).abs() < 1e-9, "tick {tick}: {e:?}");
+        assert!(e.velocity_m_s[1].abs() < 1e-9, "tick {tick}: {e:?}");
+    }
+    let e = odo.estimate();
+    assert!((e.position_m[0] - 1.5).abs() < 1e-9, "{e:?}");
+    assert!(e.position_m[1].abs() < 1e-9, "{e:?}");
+    assert!((e.distance_m - 1.5).abs() < 1e-9, "{e:?}");
+    assert_eq!(e.yaw_rad, 0.0);
+}
+
+#[test]
+fn a_pure_yaw_rate_integrates_to_the_heading() {
+    // Standing on four still feet and turned at 0.4 rad/s (held by the IMU's reading only):
+    // 10 s make 4 rad, which wraps to 4 − 2π; the feet say the trunk stays where it is.
+    let still = SyntheticTrot {
+        speed_m_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+    };
+    let imu = Some(ImuSample {
+        gyro_rad_s: [0.0, 0.0, 0.4],
+        ..ImuSample::default()
+    });
+    let mut odo = odometry();
+    for tick in 1..=500 {
+        let mut input = still.input(tick as f64 * DT_S, imu);
+        input.stance = [true; LEG_COUNT];
+        odo.step(&input);
+    }
+    let e = odo.estimate();
+    assert!((odo.yaw_unwrapped_rad() - 4.0).abs() < 1e-9);
+    assert!((e.yaw_rad - (4.0 - TAU)).abs() < 1e-9, "{e:?}");
+    assert!((e.yaw_rate_rad_s - 0.4).abs() < 1e-12);
+    assert!(
+        e.position_m[0].abs() < 1e-9 && e.position_m[1].abs() < 1e-9,
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_pitched_and_rolled_trunk_is_projected_onto_the_ground() {
+    // The gyro's pitch and yaw rate on a trunk rolled by φ turn into the heading rate
+    // (ω_y sin φ + ω_z cos φ) / cos θ.
+    let (roll, pitch) = (0.1f64, 0.2f64);
+    let imu = ImuSample {
+        gyro_rad_s: [
+            0.0,
+            0.3 * roll.sin() * pitch.cos(),
+            0.3 * roll.cos() * pitch.cos(),
+        ],
+        roll_rad: roll,
+        pitch_rad: pitch,
+    };
+    let mut odo = odometry();
+    let planted = SyntheticTrot {
+        speed_m_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+    };
+    let mut input = planted.input(0.0, Some(imu));
+    input.stance = [false; LEG_COUNT];
+    odo.step(&input);
+    odo.step(&input);
+    assert!((odo.estimate().yaw_rate_rad_s - 0.3).abs() < 1e-12);
+
+    // Nose down by θ and moving level at u: in the body frame the feet go back at u cos θ and
+    // down at u sin θ (z up); projected, that is u forward again, not u cos θ.
+    let u = 0.25;
+    let imu = ImuSample {
+        pitch_rad: pitch,
+        ..ImuSample::default()
+    };
+    let kin = kinematics();
+    let mut odo = odometry();
+    for tick in 0..=10 {
+        let t = tick as f64 * DT_S;
+        let foot = FootPosition::new(0.03 - u * pitch.cos() * t, -HEIGHT_M - u * pitch.sin() * t);
+        let joints = kin.inverse(foot).joints;
+        odo.step(&OdometryInput {
+            joints: [Some(joints); LEG_COUNT],
+            stance: [true; LEG_COUNT],
+            imu: Some(imu),
+            dt_s: DT_S,
+        });
+    }
+    let e = odo.estimate();
+    assert!((e.velocity_m_s[0] - u).abs() < 1e-9, "{e:?}");
+    assert!((e.position_m[0] - u * 10.0 * DT_S).abs() < 1e-9, "{e:?}");
+}
+
+/// Where a trunk starting at the origin heading +x is after `t_s` on a circle of radius v/ω.
+fn on_circle(speed_m_s: f64, yaw_rate_rad_s: f64, t_s: f64) -> [f64; 2] {
+    let r = speed_m_s / yaw_rate_rad_s;
+    let a = yaw_rate_rad_s * t_s;
+    [r * a.sin(), r * (1.0 - a.cos())]
+}
+
+/// Within a few millimetres: the legs have no abduction, so a planted foot cannot follow a
+/// turning trunk sideways, and the estimate's lateral part (−ω p_x, the stance feet's mean x)
+/// sways by ±ω × half a stride within each stance; it averages out over a stance.
+#[test]
+fn position_integrates_around_a_circle() {
+    let trot = SyntheticTrot {
+        speed_m_s: 0.2,
+        yaw_rate_rad_s: 0.5,
+    };
+    // A quarter, a half and a whole turn (2π / 0.5 rad/s = 12.566 s).
+    for (ticks, label) in [(157, "quarter"), (314, "half"), (628, "whole")] {
+        let odo = run(&trot, ticks, SyntheticTrot::gyro);
+        let t = ticks as f64 * DT_S;
+        let want = on_circle(0.2, 0.5, t);
+        let got = odo.estimate().position_m;
+        let error_m = (got[0] - want[0]).hypot(got[1] - want[1]);
+        assert!(
+            error_m < 3e-3,
+            "{label} turn: at {got:?}, expected {want:?}"
+        );
+        assert!((odo.yaw_unwrapped_rad() - 0.5 * t).abs() < 1e-9);
+        let distance_m = odo.estimate().distance_m;
+        assert!(
+            (distance_m / (0.2 * t) - 1.0).abs() < 1e-3,
+            "{distance_m} m"
+        );
+    }
+}
+
+#[test]
+fn without_the_imu_the_feet_give_the_turn() {
+    // The inner (left) feet sweep back slower than the outer ones: that difference over the
+    // hip spacing is the yaw rate, and the circle closes as with the gyro.
+    let trot = SyntheticTrot {
+        speed_m_s: 0.2,
+        yaw_rate_rad_s: 0.5,
+    };
+    let odo = run(&trot, 314, |_| None);
+    let t = 314.0 * DT_S;
+    assert!((odo.yaw_unwrapped_rad() - 0.5 * t).abs() < 1e-6);
+    let want = on_circle(0.2, 0.5, t);
+    let got = odo.estimate().position_m;
+    assert!(
+        (got[0] - want[0]).hypot(got[1] - want[1]) < 3e-3,
+        "{got:?} {want:?}"
+    );
+}
+
+#[test]
+fn with_no_leg_down_the_velocity_decays_and_a_bad_encoder_is_left_out() {
+    let trot = SyntheticTrot {
+        speed_m_s: 0.3,
+        yaw_rate_rad_s: 0.0,
+    };
+    let mut odo = run(&trot, 20, SyntheticTrot::gyro);
+    // A flight: nothing in stance for 0.2 s (one time constant).
+    for tick in 21..=30 {
+        let mut input = trot.input(tick as f64 * DT_S, trot.gyro());
+        input.stance = [false; LEG_COUNT];
+        let e = *odo.step(&input);
+        assert_eq!(e.stance, [false; LEG_COUNT]);
+    }
+    let v = odo.estimate().velocity_m_s[0];
+    assert!((v - 0.3 * (-1.0f64).exp()).abs() < 1e-9, "{v}");
+
+    // Back on the ground with FL's encoders reading garbage and marked invalid: the others
+    // still give the speed, and FL is not counted.
+    let mut odo = odometry();
+    for tick in 0..=50 {
+        let mut input = trot.input(tick as f64 * DT_S, trot.gyro());
+        input.joints[0] = None;
+        let e = *odo.step(&input);
+        if tick > 0 && e.stance.iter().any(|s| *s) {
+            assert!(!e.stance[0]);
+            assert!((e.velocity_m_s[0] - 0.3).abs() < 1e-9, "tick {tick}: {e:?}");
+        }
+    }
+}
+
+#[test]
+fn stance_is_the_back_sweep_of_each_gait_path() {
+    let params = controller().params().clone();
+    let windows = StanceWindows::new(&params.gaits);
+    let trot = windows.window(Gait::Trot, 0);
+    // The flat stance of the default trot path: the first 58 % of the cycle (gait.rs).
+    let duty = trot.length_rad / TAU;
+    assert!((0.55..0.62).contains(&duty), "trot duty {duty}");
+    assert!(
+        trot.start_rad < 0.05 * TAU,
+        "trot stance starts at {}",
+        trot.start_rad
+    );
+    // Bound's high-duty path stands longer.
+    let bound = windows.window(Gait::Bound, 0).length_rad / TAU;
+    assert!(bound > duty + 0.05, "bound duty {bound}");
+    // At the trot's offsets, FL and HR are down together and FR and HL are up.
+    let phases = [1.0, 1.0 + PI, 1.0 + PI, 1.0];
+    assert_eq!(
+        windows.stance(Gait::Trot, phases),
+        [true, false, false, true]
+    );
+    let window = PhaseWindow {
+        start_rad: TAU - 0.5,
+        length_rad: 1.0,
+    };
+    assert!(window.contains(0.2) && window.contains(TAU - 0.2) && !window.contains(0.6));
+}
