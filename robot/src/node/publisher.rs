@@ -75,6 +75,7 @@ pub struct Publishers {
     health: Pair,
     /// `telemetry/body`: put only by a simulated robot on the physics plant.
     body: Pair,
+    odometry: Pair,
     status: Pair,
     events: Pair,
 }
@@ -98,6 +99,7 @@ impl Publishers {
             limits: telemetry(TelemetryKind::Limits)?,
             health: telemetry(TelemetryKind::Loop)?,
             body: telemetry(TelemetryKind::Body)?,
+            odometry: telemetry(TelemetryKind::Odometry)?,
             status: pair(Schema::Status)?,
             events: pair(Schema::Events)?,
         })
@@ -129,6 +131,7 @@ impl Pump {
         p.joints.put(&record.joints);
         p.cpg.put(&record.cpg);
         p.imu.put(&record.imu);
+        p.odometry.put(&record.odometry);
         let limits_due = self.last_limits.is_none_or(|(pressed, at)| {
             pressed != record.limits.pressed || record.stamp_ns >= at + PERIODIC_NS
         });

@@ -5,6 +5,9 @@ use super::health::Histogram;
 use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
 use super::mode_requests::{ModeRequestReader, TakenRequests};
 use super::record::{LoopStatus, TickRecord};
+use crate::core::odometry::{
+    ImuSample, Odometry, OdometryInput, StanceWindows, STOCH_HIP_SPACING_M,
+};
 use crate::core::params::{ControlParams, ServoFrame};
 use crate::core::{Controller, LegJoints, LEG_COUNT};
 use crate::safety::modes::ModeInputs;
@@ -15,6 +18,7 @@ use crate::safety::{
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
+use stoch_protocol::status::RobotMode;
 use stoch_protocol::telemetry::{JointSample, LoopHealth};
 use stoch_protocol::Mode;
 
@@ -145,6 +149,10 @@ pub struct ControlLoop {
     health_every_ticks: u64,
     pub stats: LoopStats,
     recorder: Option<crate::recorder::RecorderTap>,
+    /// Dead reckoning from the encoders and the IMU, for `telemetry/odometry`: it only
+    /// observes, so the flight recorder's keyframes leave it out and replay stays exact.
+    odometry: Odometry,
+    stance_windows: StanceWindows,
 }
 
 fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
@@ -169,6 +177,9 @@ impl ControlLoop {
         channels: LoopChannels,
     ) -> Self {
         let mut modes = ModeMachine::new(safety);
+        let params = controller.params();
+        let odometry = Odometry::new(params.kinematics, STOCH_HIP_SPACING_M);
+        let stance_windows = StanceWindows::new(&params.gaits);
         if safety.start_mode == stoch_protocol::status::RobotMode::Stand {
             modes.queue_start_request(Mode::Stand);
         }
@@ -188,6 +199,8 @@ impl ControlLoop {
             health_every_ticks: (rate_hz / 2.0).round().max(1.0) as u64,
             stats: LoopStats::default(),
             recorder: None,
+            odometry,
+            stance_windows,
         }
     }
 
@@ -218,6 +231,7 @@ impl ControlLoop {
 
         let report = self.hardware.read_sensors(timing.dt_s, &mut self.readings);
         self.faults.on_read(&report, &mut |e| events.push(e));
+        self.update_odometry(timing.dt_s);
 
         let desired = self.channels.mailbox.latest();
         let mut requests = self.mode_requests.take(&desired.mode_requests);
@@ -314,6 +328,43 @@ impl ControlLoop {
         running
     }
 
+    /// One odometry step on this tick's readings. The stance comes from the last tick's
+    /// command, the one the joints were following when the sensors were read.
+    fn update_odometry(&mut self, dt_s: f64) {
+        let readings = &self.readings;
+        let joints = std::array::from_fn(|leg| {
+            let (hip, knee) = (readings.joints[2 * leg], readings.joints[2 * leg + 1]);
+            (hip.valid && knee.valid).then(|| LegJoints::new(hip.angle_rad, knee.angle_rad))
+        });
+        let imu = &readings.imu;
+        let imu = imu.valid.then_some(ImuSample {
+            gyro_rad_s: imu.gyro_rad_s,
+            roll_rad: imu.roll_rad,
+            pitch_rad: imu.pitch_rad,
+        });
+        let stance = self.stance();
+        self.odometry.step(&OdometryInput {
+            joints,
+            stance,
+            imu,
+            dt_s,
+        });
+    }
+
+    /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,
+    /// the ramps between), and while walking those whose phase is in their path's back sweep.
+    fn stance(&self) -> [bool; LEG_COUNT] {
+        if self.last_commanded.is_none() {
+            return [false; LEG_COUNT];
+        }
+        if self.modes.mode() != RobotMode::Walk {
+            return [true; LEG_COUNT];
+        }
+        let out = self.controller.output();
+        let phases = std::array::from_fn(|leg| out.legs[leg].phase_rad);
+        self.stance_windows.stance(out.setpoints.gait, phases)
+    }
+
     /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
     fn limit_gate(
         &self,
@@ -384,6 +435,8 @@ impl ControlLoop {
         record.cpg.command_seq = status.command_seq;
         record.cpg.command_received_ns = status.command_received_ns;
         self.fill_sensors(&mut record);
+        record.odometry =
+            super::record::odometry_frame(self.tick, stamp_ns, self.odometry.estimate());
         record.body = self
             .hardware
             .ground_truth()

@@ -1,10 +1,11 @@
 //! What the loop hands the network side each tick: fixed-size, `Copy`, preallocated in a ring.
 
+use crate::core::odometry::OdometryEstimate;
 use crate::safety::FaultSet;
 use stoch_hardware::sim::GroundTruth;
 use stoch_protocol::status::{RobotMode, Watchdog};
 use stoch_protocol::telemetry::{
-    BodyFrame, CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth,
+    BodyFrame, CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth, OdometryFrame,
 };
 use stoch_protocol::Setpoints;
 
@@ -37,6 +38,8 @@ pub struct TickRecord {
     pub cpg: CpgFrame,
     pub imu: ImuFrame,
     pub limits: LimitsFrame,
+    /// The robot's own motion estimate (never the ground truth below).
+    pub odometry: OdometryFrame,
     /// Present at 2 Hz: the timing of the last reporting window.
     pub health: Option<LoopHealth>,
     pub status: LoopStatus,
@@ -57,5 +60,19 @@ pub fn body_frame(tick: u64, stamp_ns: u64, truth: &GroundTruth) -> BodyFrame {
         yaw_rate_rad_s: truth.yaw_rate_rad_s,
         contacts: truth.contacts,
         torque_n_m: truth.torque_n_m,
+    }
+}
+
+/// The wire form of the odometry's estimate at a tick.
+pub fn odometry_frame(tick: u64, stamp_ns: u64, estimate: &OdometryEstimate) -> OdometryFrame {
+    OdometryFrame {
+        tick,
+        stamp_ns,
+        position_m: estimate.position_m,
+        yaw_rad: estimate.yaw_rad,
+        velocity_m_s: estimate.velocity_m_s,
+        yaw_rate_rad_s: estimate.yaw_rate_rad_s,
+        distance_m: estimate.distance_m,
+        stance: estimate.stance,
     }
 }

@@ -18,6 +18,8 @@ mod loop_modes;
 mod loop_rig;
 mod loop_safety;
 mod loop_scheduler;
+mod odometry;
+mod odometry_physics;
 mod operator_tokens;
 mod plan_script;
 mod process_signals;
