@@ -173,6 +173,23 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                 ],
             )
         }
+        Schema::Telemetry(TelemetryKind::Odometry) => {
+            let xy = |d: &str| array(2, json!({"type": "number"}), d);
+            stamped(
+                "stoch/v1/telemetry/odometry",
+                vec![
+                    ("position_m", xy("position, start frame, m; x, y")),
+                    ("yaw_rad", num("heading, start frame, rad")),
+                    (
+                        "velocity_m_s",
+                        xy("velocity over the ground, heading frame, m/s; forward, left"),
+                    ),
+                    ("yaw_rate_rad_s", num("heading rate, rad/s")),
+                    ("distance_m", num("path length since start, m")),
+                    ("stance", leg_flags("legs that made the velocity")),
+                ],
+            )
+        }
         Schema::Telemetry(TelemetryKind::Limits) => stamped(
             "stoch/v1/telemetry/limits",
             vec![

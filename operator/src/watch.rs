@@ -137,6 +137,15 @@ pub fn human_line(incoming: &Incoming) -> String {
             deg(b.yaw_rad),
             deg(b.yaw_rate_rad_s),
         ),
+        Message::Odometry(o) => format!(
+            "tick {} odometry x {:+.3} y {:+.3} m, yaw {:+.1} deg, {:+.3} m/s forward, {:+.1} deg/s",
+            o.tick,
+            o.position_m[0],
+            o.position_m[1],
+            deg(o.yaw_rad),
+            o.velocity_m_s[0],
+            deg(o.yaw_rate_rad_s),
+        ),
         Message::Limits(l) => {
             let pressed: Vec<&str> = Joint::ALL
                 .iter()
