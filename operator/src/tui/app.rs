@@ -343,7 +343,7 @@ impl App {
                 self.loop_health = Some(h);
             }
             // Simulation ground truth: not shown on the dashboard yet.
-            Message::Command(_) | Message::Info(_) | Message::Body(_) => {}
+            Message::Command(_) | Message::Info(_) | Message::Body(_) | Message::Odometry(_) => {}
         }
     }
 
