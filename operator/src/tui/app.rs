@@ -14,6 +14,7 @@ use stoch_protocol::{
 };
 
 use super::authority::Control;
+use super::body::BodyView;
 use super::keys::{self, action_for, Action};
 use super::lane::Published;
 use super::outbox::{HeartbeatClock, Outbox};
@@ -146,6 +147,8 @@ pub struct App {
     /// Roll, pitch, yaw, rad.
     pub imu_history: Ring<[f64; 3]>,
     pub lateness_history: Ring<f64>,
+    /// Simulation ground truth (`telemetry/body`); empty for a real robot.
+    pub body: BodyView,
     pub log: Ring<LogLine>,
     /// Leg shown in the joint plot, 0 to 3.
     pub leg: usize,
@@ -191,6 +194,7 @@ impl App {
             target_history: Ring::new(RING, GAP),
             imu_history: Ring::new(RING, GAP),
             lateness_history: Ring::new(64, Duration::ZERO),
+            body: BodyView::default(),
             log: Ring::new(200, Duration::ZERO),
             leg: 0,
             dropped: 0,
@@ -342,8 +346,11 @@ impl App {
                 self.lateness_history.push(at, h.lateness_p99_us);
                 self.loop_health = Some(h);
             }
-            // Simulation ground truth: not shown on the dashboard yet.
-            Message::Command(_) | Message::Info(_) | Message::Body(_) | Message::Odometry(_) => {}
+            Message::Body(b) => {
+                telemetry(&mut self.link);
+                self.body.push(at, b);
+            }
+            Message::Command(_) | Message::Info(_) | Message::Odometry(_) => {}
         }
     }
 

@@ -4,6 +4,8 @@
 
 pub mod app;
 pub mod authority;
+pub mod body;
+pub mod body_panel;
 pub mod drive;
 pub mod keys;
 pub mod lane;

@@ -10,6 +10,7 @@ use ratatui::Frame;
 use stoch_protocol::{EventKind, Joint, Setpoints};
 
 use super::app::{App, LogSource, STALE_AFTER};
+use super::body_panel;
 use super::keys::HELP;
 use super::plots;
 
@@ -19,6 +20,9 @@ pub const MIN_HEIGHT: u16 = 16;
 /// From this size on, the full layout (IMU and joint plots, three top panels).
 pub const FULL_WIDTH: u16 = 110;
 pub const FULL_HEIGHT: u16 = 34;
+/// The body panel's width, cells: a quarter of the terminal within these.
+const BODY_MIN_WIDTH: u16 = 23;
+const BODY_MAX_WIDTH: u16 = 36;
 
 /// Draws the whole dashboard.
 pub fn render(app: &App, frame: &mut Frame) {
@@ -46,6 +50,7 @@ pub fn render(app: &App, frame: &mut Frame) {
     ])
     .areas(area);
     render_header(app, frame, header);
+    let [middle, chart_row, log] = make_room_for_body(app, frame, [middle, chart_row, log]);
     if full {
         let [a, b, c] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
         render_setpoints(app, frame, a);
@@ -73,6 +78,44 @@ pub fn render(app: &App, frame: &mut Frame) {
     if app.selector.is_some() {
         render_selector(app, frame, area);
     }
+}
+
+/// Draws the body panel (simulation only) and returns what is left of the middle, chart and
+/// log rows. With charts it takes the right of the chart and log rows (their plots and lines
+/// shorten well, the footfall timeline and the feet keep their width); without, the right of the
+/// middle row. Without body telemetry it takes no room at all.
+fn make_room_for_body(app: &App, frame: &mut Frame, rows: [Rect; 3]) -> [Rect; 3] {
+    let [middle, charts, log] = rows;
+    if !app.body.present() {
+        return rows;
+    }
+    let total = middle.width;
+    let (column, width) = if charts.height > 0 {
+        let column = Rect {
+            height: charts.height + log.height,
+            ..charts
+        };
+        (column, (total / 4).clamp(BODY_MIN_WIDTH, BODY_MAX_WIDTH))
+    } else if total >= FULL_WIDTH {
+        // No height for a track under the numbers: room for one beside them.
+        (middle, total / 3)
+    } else {
+        (middle, BODY_MIN_WIDTH)
+    };
+    let [_, body] =
+        Layout::horizontal([Constraint::Fill(1), Constraint::Length(width)]).areas(column);
+    body_panel::render_body(app, frame, body);
+    let beside = |r: Rect| {
+        if r.y >= column.y && r.y < column.bottom() {
+            Rect {
+                width: r.width.saturating_sub(body.width),
+                ..r
+            }
+        } else {
+            r
+        }
+    };
+    [beside(middle), beside(charts), beside(log)]
 }
 
 fn too_small(frame: &mut Frame, area: Rect) {

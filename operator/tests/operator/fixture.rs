@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use stoch_operator::tui::{App, AppEvent};
 use stoch_protocol::{
-    CpgFrame, Event, EventKind, Gait, ImuFrame, JointSample, JointsFrame, LoopHealth, Message,
-    RobotMode, Setpoints, Status, Watchdog,
+    BodyFrame, CpgFrame, Event, EventKind, Gait, ImuFrame, JointSample, JointsFrame, LoopHealth,
+    Message, RobotMode, Setpoints, Status, Watchdog,
 };
 
 const WX: [f64; 6] = [0.0, 0.0638, 0.0173, 0.0045, -0.0075, 0.0015];
@@ -211,5 +211,46 @@ pub fn dashboard_app() -> App {
         ratatui::crossterm::event::KeyCode::Up,
     )));
     feed(AppEvent::Tick { now: at(10.2) });
+    app
+}
+
+/// The circle the simulated body walks in [`dashboard_app_with_body`]: radius, m, and speed, m/s
+/// (0.5 rad/s: 10 s covers 5 rad of it, so the track spans the full circle across and up).
+pub const CIRCLE_M: f64 = 0.5;
+pub const CIRCLE_SPEED_M_S: f64 = 0.25;
+
+/// Body ground truth `t` s into a walk round a circle of [`CIRCLE_M`], starting at the origin
+/// heading +x and turning left, with the trot's diagonal pairs on the ground in turn.
+pub fn body_frame(tick: u64, t: f64) -> BodyFrame {
+    let omega = CIRCLE_SPEED_M_S / CIRCLE_M;
+    let yaw = omega * t;
+    let phase = phases(t);
+    BodyFrame {
+        tick,
+        stamp_ns: tick * 20_000_000,
+        position_m: [CIRCLE_M * yaw.sin(), CIRCLE_M * (1.0 - yaw.cos()), 0.2],
+        velocity_m_s: [
+            CIRCLE_SPEED_M_S * yaw.cos(),
+            CIRCLE_SPEED_M_S * yaw.sin(),
+            0.0,
+        ],
+        roll_rad: 0.0,
+        pitch_rad: 0.0,
+        yaw_rad: (yaw + PI).rem_euclid(2.0 * PI) - PI,
+        yaw_rate_rad_s: omega,
+        contacts: phase.map(|p| p >= PI),
+        torque_n_m: [0.0; 8],
+    }
+}
+
+/// [`dashboard_app`] with body telemetry from a simulated robot walking a circle, sent with the
+/// other telemetry (50 Hz from 0.2 s to 10.2 s).
+pub fn dashboard_app_with_body() -> App {
+    let mut app = dashboard_app();
+    for tick in 0..500u64 {
+        let t = 0.2 + tick as f64 * 0.02;
+        let frame = body_frame(tick, tick as f64 * 0.02);
+        let _ = app.apply(message("dog1", Message::Body(frame), t));
+    }
     app
 }

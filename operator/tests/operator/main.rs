@@ -5,6 +5,7 @@
 //! runs the same commands against the real robot on the simulated bus, started in-process.
 
 mod authority;
+mod body;
 mod cli;
 mod common;
 mod fake_robot;

@@ -3,11 +3,12 @@
 
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
+use ratatui::style::Color;
 use ratatui::Terminal;
 use stoch_operator::tui::plots::{footfalls, stick};
 use stoch_operator::tui::{render, App};
 
-use super::fixture::dashboard_app;
+use super::fixture::{dashboard_app, dashboard_app_with_body};
 
 /// The buffer as text, one line per row, trailing spaces cut.
 fn text(buffer: &Buffer) -> String {
@@ -136,6 +137,143 @@ fn every_size_between_renders() {
         for h in (12..=45).step_by(3) {
             let _ = draw(&app, w, h);
         }
+    }
+}
+
+/// The braille dots drawn in the track colours (cyan and dark grey) right of and below
+/// `title`'s top-left corner, as (column, row) in dots.
+fn track_dots(buffer: &Buffer, title: &str) -> Vec<(u32, u32)> {
+    let area = buffer.area;
+    let corner = (0..area.height).find_map(|y| {
+        let row: String = (0..area.width).map(|x| buffer[(x, y)].symbol()).collect();
+        row.find(title)
+            .map(|byte| (row[..byte].chars().count() as u16 - 1, y))
+    });
+    let (left, top) = corner.expect("the panel's title");
+    let mut dots = Vec::new();
+    for y in top + 1..area.height {
+        for x in left + 1..area.width {
+            let cell = &buffer[(x, y)];
+            if !matches!(cell.fg, Color::Cyan | Color::DarkGray) {
+                continue;
+            }
+            let Some(c) = cell.symbol().chars().next() else {
+                continue;
+            };
+            let bits = u32::from(c).wrapping_sub(0x2800);
+            if bits == 0 || bits > 0xff {
+                continue;
+            }
+            // Braille dot bits: (0,0) (0,1) (0,2) (1,0) (1,1) (1,2) (0,3) (1,3).
+            const AT: [(u32, u32); 8] = [
+                (0, 0),
+                (0, 1),
+                (0, 2),
+                (1, 0),
+                (1, 1),
+                (1, 2),
+                (0, 3),
+                (1, 3),
+            ];
+            for (bit, (dx, dy)) in AT.iter().enumerate() {
+                if bits & (1 << bit) != 0 {
+                    dots.push((u32::from(x) * 2 + dx, u32::from(y) * 4 + dy));
+                }
+            }
+        }
+    }
+    dots
+}
+
+#[test]
+fn the_body_panel_shows_speed_heading_contacts_and_the_track_at_120x40() {
+    let app = dashboard_app_with_body();
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).expect("test terminal");
+    terminal.draw(|f| render(&app, f)).expect("draw");
+    let screen = text(terminal.backend().buffer());
+    for expected in [
+        "body (simulation)",
+        "speed  0.25 m/s  fwd +0.25",
+        "heading  -74.1 deg",
+        "yaw rate +28.6 deg/s",
+        "FL",
+        "last 10 s",
+        // What was there before stays.
+        "gait trot",
+        "IMU, deg",
+        "FL deg (Tab)",
+        "stuck-joint:fr-knee",
+    ] {
+        assert!(
+            screen.contains(expected),
+            "missing {expected:?} in\n{screen}"
+        );
+    }
+    // A circle walked for 10 s spans its diameter across and up: with one scale for both axes
+    // its dots span as many columns as rows.
+    let dots = track_dots(terminal.backend().buffer(), " body (simulation) ");
+    assert!(dots.len() > 40, "{} track dots", dots.len());
+    let span = |f: fn(&(u32, u32)) -> u32| {
+        let (lo, hi) = (dots.iter().map(f).min(), dots.iter().map(f).max());
+        f64::from(hi.unwrap_or(0) - lo.unwrap_or(0))
+    };
+    let (across, up) = (span(|d| d.0), span(|d| d.1));
+    assert!(
+        (across / up - 1.0).abs() < 0.1,
+        "the circle is {across} x {up} dots:\n{screen}"
+    );
+    insta::assert_snapshot!("dashboard_body_120x40", screen);
+}
+
+#[test]
+fn the_body_panel_at_80x24_shows_the_numbers_without_a_track() {
+    let screen = draw(&dashboard_app_with_body(), 80, 24);
+    for expected in [
+        "body (simulation)",
+        "speed  0.25 m/s",
+        "fwd   +0.25 m/s",
+        "yaw rate",
+        "gait trot",
+    ] {
+        assert!(
+            screen.contains(expected),
+            "missing {expected:?} in\n{screen}"
+        );
+    }
+    insta::assert_snapshot!("dashboard_body_80x24", screen);
+}
+
+#[test]
+fn without_body_telemetry_there_is_no_body_panel() {
+    let app = dashboard_app();
+    assert!(!app.body.present());
+    for (w, h) in [(120, 40), (80, 24), (100, 30), (200, 24), (80, 40)] {
+        let screen = draw(&app, w, h);
+        assert!(!screen.contains("body"), "{w}x{h}:\n{screen}");
+        assert!(!screen.contains("speed"), "{w}x{h}:\n{screen}");
+    }
+}
+
+#[test]
+fn the_body_panel_renders_at_every_size_and_with_hostile_numbers() {
+    let mut app = dashboard_app_with_body();
+    for w in (50..=130).step_by(7) {
+        for h in (12..=45).step_by(3) {
+            let _ = draw(&app, w, h);
+        }
+    }
+    let mut frame = super::fixture::body_frame(600, 12.0);
+    frame.yaw_rad = f64::NAN;
+    frame.velocity_m_s = [f64::INFINITY, 0.0, 0.0];
+    frame.position_m = [1e300, -1e300, 0.0];
+    let _ = app.apply(super::fixture::message(
+        "dog1",
+        stoch_protocol::Message::Body(frame),
+        10.3,
+    ));
+    for (w, h) in [(120, 40), (80, 24), (200, 60)] {
+        let screen = draw(&app, w, h);
+        assert!(screen.contains("body (simulation)"), "{screen}");
     }
 }
 
