@@ -113,6 +113,14 @@ pub struct ImuSample {
     pub pitch_rad: f64,
 }
 
+impl ImuSample {
+    pub fn is_finite(&self) -> bool {
+        self.gyro_rad_s.iter().all(|w| w.is_finite())
+            && self.roll_rad.is_finite()
+            && self.pitch_rad.is_finite()
+    }
+}
+
 /// One tick's measurements.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct OdometryInput {
@@ -203,17 +211,17 @@ impl Odometry {
             let (now, before) = (feet[leg]?, self.last_stance_foot_m[leg]?);
             input.stance[leg].then(|| std::array::from_fn(|k| (now[k] - before[k]) / dt_s))
         });
-        let yaw_rate_rad_s = match input.imu {
+        // A non-finite reading would stick in the integrals (and JSON cannot carry it).
+        let imu = input.imu.filter(ImuSample::is_finite);
+        let yaw_rate_rad_s = match imu {
             Some(imu) => euler_yaw_rate_rad_s(&imu),
             None => self
                 .legs_yaw_rate_rad_s(&foot_velocity)
                 .unwrap_or(self.estimate.yaw_rate_rad_s),
         };
-        let body_rate_rad_s = input
-            .imu
-            .map_or([0.0, 0.0, yaw_rate_rad_s], |i| i.gyro_rad_s);
+        let body_rate_rad_s = imu.map_or([0.0, 0.0, yaw_rate_rad_s], |i| i.gyro_rad_s);
         let velocity_m_s = match self.trunk_velocity_m_s(feet, &foot_velocity, body_rate_rad_s) {
-            Some(v) => level(v, input.imu.as_ref()),
+            Some(v) => level(v, imu.as_ref()),
             None => {
                 let decay = libm::exp(-NO_STANCE_DECAY_PER_S * dt_s);
                 self.estimate.velocity_m_s.map(|v| v * decay)

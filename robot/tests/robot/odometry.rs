@@ -265,6 +265,23 @@ fn with_no_leg_down_the_velocity_decays_and_a_bad_encoder_is_left_out() {
     let v = odo.estimate().velocity_m_s[0];
     assert!((v - 0.3 * (-1.0f64).exp()).abs() < 1e-9, "{v}");
 
+    // A non-finite gyro is left out (the feet give the rate) and never reaches the estimate.
+    let mut input = trot.input(31.0 * DT_S, trot.gyro());
+    input.imu = Some(ImuSample {
+        gyro_rad_s: [0.0, f64::NAN, 0.0],
+        ..ImuSample::default()
+    });
+    let e = *odo.step(&input);
+    assert!(e
+        .position_m
+        .iter()
+        .chain(&e.velocity_m_s)
+        .all(|v| v.is_finite()));
+    assert!(
+        e.yaw_rad.is_finite() && e.yaw_rate_rad_s.is_finite(),
+        "{e:?}"
+    );
+
     // Back on the ground with FL's encoders reading garbage and marked invalid: the others
     // still give the speed, and FL is not counted.
     let mut odo = odometry();

@@ -18,6 +18,8 @@ struct Drift {
     truth_yaw_rad: f64,
     /// Estimated minus true heading change, rad.
     yaw_error_rad: f64,
+    /// The largest position error along the way, m.
+    max_position_error_m: f64,
     /// |estimated displacement| / |true displacement|.
     scale: f64,
     /// Angle from the true displacement to the estimated one, rad.
@@ -57,11 +59,26 @@ impl Drift {
         let (sin, cos) = wrap_to_pi(first.truth.yaw_rad - a.yaw_rad).sin_cos();
         let odo = [d[0] * cos - d[1] * sin, d[0] * sin + d[1] * cos];
         let seconds = last.time_s - first.time_s;
+        let max_position_error_m = samples
+            .iter()
+            .map(|s| {
+                let o = s.record.odometry.position_m;
+                let d = [o[0] - a.position_m[0], o[1] - a.position_m[1]];
+                let odo = [d[0] * cos - d[1] * sin, d[0] * sin + d[1] * cos];
+                let t = s.truth.position_m;
+                let truth = [
+                    t[0] - first.truth.position_m[0],
+                    t[1] - first.truth.position_m[1],
+                ];
+                (truth[0] - odo[0]).hypot(truth[1] - odo[1])
+            })
+            .fold(0.0, f64::max);
         Drift {
             distance_m,
             position_error_m: (truth[0] - odo[0]).hypot(truth[1] - odo[1]),
             truth_yaw_rad,
             yaw_error_rad: odo_yaw_rad - truth_yaw_rad,
+            max_position_error_m,
             scale: odo[0].hypot(odo[1]) / truth[0].hypot(truth[1]),
             direction_error_rad: wrap_to_pi(odo[1].atan2(odo[0]) - truth[1].atan2(truth[0])),
             speed_m_s: [
@@ -77,11 +94,13 @@ impl Drift {
 
     fn summary(&self) -> String {
         format!(
-            "position error {:.3} m = {:.1} % of {:.2} m (scale {:.2}, direction {:+.3} rad), \
+            "position error {:.3} m = {:.1} % of {:.2} m (at most {:.3} m; scale {:.2}, direction \
+             {:+.3} rad), \
              yaw error {:+.3} rad of {:+.3} rad, mean speed estimated {:.3} true {:.3} m/s",
             self.position_error_m,
             self.percent_of_distance(),
             self.distance_m,
+            self.max_position_error_m,
             self.scale,
             self.direction_error_rad,
             self.yaw_error_rad,
@@ -145,5 +164,6 @@ fn odometry_drift_over_twenty_seconds() {
     for turn in [0.0, 0.5, 1.0, -1.0] {
         let drift = Drift::of(&trot(turn, 20.0));
         eprintln!("turn {turn:+.1}: {}", drift.summary());
+        assert!(drift.yaw_error_rad.abs() < 0.3, "turn {turn}: {drift:?}");
     }
 }
