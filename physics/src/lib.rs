@@ -1,5 +1,6 @@
 //! The physics plant of the Stoch simulation (SIMULATION.md): the robot as a rapier3d multibody
-//! on a flat floor, under the unchanged simulated bus.
+//! on a flat floor, a slope, rough ground or a step (`[hardware.sim.physics.terrain]`), pushed
+//! when `[[hardware.sim.physics.pushes]]` says, under the unchanged simulated bus.
 //!
 //! [`PhysicsPlant`] implements `stoch_hardware::sim::Plant`: the PCA9685 model decodes pulses into
 //! servo targets as before, and the plant turns them into servo torques (torque-speed line,
@@ -11,6 +12,7 @@
 mod model;
 mod plant;
 pub mod servo;
+pub mod terrain;
 
 pub use plant::PhysicsPlant;
 

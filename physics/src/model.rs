@@ -1,5 +1,5 @@
 //! Building the robot: a rapier multibody (trunk, then per leg a thigh on the hip joint and a
-//! shank on the knee joint) standing on a flat floor.
+//! shank on the knee joint) standing on the configured terrain.
 //!
 //! Frames: world x forward at start, y left, z up. The trunk's body frame has its origin midway
 //! between the four hip axes; its centre of mass sits `com_below_hip_m` below. Each link's frame
@@ -10,9 +10,10 @@
 //! parallelogram), `q_s = q_h + q_rel`, which the plant converts.
 
 use rapier3d_f64::prelude::*;
-use stoch_hardware::config::{PhysicsParams, SimConfig};
+use stoch_hardware::config::{PhysicsParams, SimConfig, TerrainConfig, TerrainKind};
 use stoch_hardware::JOINT_COUNT;
 
+use crate::terrain;
 use crate::LegLengths;
 
 /// Hip positions in the trunk frame, FL FR HL HR.
@@ -43,7 +44,8 @@ pub(crate) struct Model {
     pub world: PhysicsWorld,
     pub trunk: RigidBodyHandle,
     pub trunk_collider: ColliderHandle,
-    pub ground: ColliderHandle,
+    /// The ground's colliders (one or two).
+    pub ground: Vec<ColliderHandle>,
     pub legs: [LegHandles; 4],
 }
 
@@ -76,8 +78,40 @@ pub(crate) fn foot_centre_m(
     )
 }
 
+/// Where the trunk's origin starts: its lowest foot 1 mm clear of the ground under it, the other
+/// feet above theirs. `feet_m` are the foot ball centres in the trunk frame; `rotation` is the
+/// trunk's (the slope's, or level). On a flat floor or a slope the trunk is lifted along the
+/// ground's normal, so that all four feet of a symmetric pose touch at once; on rough ground or a
+/// step it is lifted straight up until the first foot ball, lowered onto the ground, touches.
+fn spawn_m(
+    world: &PhysicsWorld,
+    ground: &[ColliderHandle],
+    terrain: &TerrainConfig,
+    feet_m: &[Vector; 4],
+    radius_m: f64,
+    rotation: Rotation,
+) -> Vector {
+    const CLEARANCE_M: f64 = 0.001;
+    let planar = matches!(terrain.kind, TerrainKind::Flat | TerrainKind::Slope);
+    if planar {
+        let lowest_m = feet_m
+            .iter()
+            .map(|f| f.z - radius_m)
+            .fold(0.0_f64, f64::min);
+        return rotation * Vector::new(0.0, 0.0, -lowest_m + CLEARANCE_M);
+    }
+    let lift_m = feet_m
+        .iter()
+        .map(|f| {
+            let rest = terrain::ball_rest_m(world, ground, radius_m, f.x, f.y).unwrap_or(radius_m);
+            rest - f.z
+        })
+        .fold(f64::MIN, f64::max);
+    Vector::new(0.0, 0.0, lift_m + CLEARANCE_M)
+}
+
 impl Model {
-    /// Builds the robot at the initial joint angles of `sim`, its feet just touching the floor.
+    /// Builds the robot at the initial joint angles of `sim`, its feet just touching the ground.
     pub fn build(sim: &SimConfig, legs: &LegLengths) -> Model {
         let params = &sim.physics;
         let mut world = PhysicsWorld::new();
@@ -89,22 +123,17 @@ impl Model {
             InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
         let ground_groups =
             InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
-        let (_, ground) = world.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.5)),
-            ColliderBuilder::cuboid(100.0, 100.0, 0.5)
-                .friction(params.friction)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .restitution(0.0)
-                .collision_groups(ground_groups),
-        );
+        let ground =
+            terrain::insert_ground(&mut world, &params.terrain, params.friction, ground_groups);
 
         let q = &sim.initial_joint_rad;
         let radius = params.foot_radius_m;
         let hips = hip_offsets_m(params);
-        let lowest_m = (0..4)
-            .map(|leg| foot_centre_m(legs, radius, q[2 * leg], q[2 * leg + 1]).z - radius)
-            .fold(0.0_f64, f64::min);
-        let trunk_z_m = -lowest_m + 0.001;
+        let feet_m: [Vector; 4] = core::array::from_fn(|leg| {
+            hips[leg] + foot_centre_m(legs, radius, q[2 * leg], q[2 * leg + 1])
+        });
+        let rotation = terrain::slope_rotation(&params.terrain);
+        let trunk_m = spawn_m(&world, &ground, &params.terrain, &feet_m, radius, rotation);
 
         let [length, width, height] = params.trunk_size_m;
         let m = params.trunk_mass_kg;
@@ -116,7 +145,7 @@ impl Model {
         let com = Vector::new(0.0, 0.0, -params.com_below_hip_m);
         let (trunk, trunk_collider) = world.insert(
             RigidBodyBuilder::dynamic()
-                .translation(Vector::new(0.0, 0.0, trunk_z_m))
+                .pose(Pose::from_parts(trunk_m, rotation))
                 .additional_mass_properties(MassProperties::new(com, m, trunk_inertia))
                 .can_sleep(false),
             ColliderBuilder::cuboid(0.5 * length, 0.5 * width, 0.5 * height)
@@ -127,10 +156,10 @@ impl Model {
 
         let leg_handles = core::array::from_fn(|leg| {
             let hip = hips[leg];
-            let base = Vector::new(0.0, 0.0, trunk_z_m) + hip;
+            let base = trunk_m + rotation * hip;
             let thigh = world.insert_body(
                 RigidBodyBuilder::dynamic()
-                    .translation(base)
+                    .pose(Pose::from_parts(base, rotation))
                     .additional_mass_properties(rod(params.thigh_mass_kg, legs.thigh_m, 0.0))
                     .can_sleep(false),
             );
@@ -138,7 +167,10 @@ impl Model {
             // inertia belongs to the shank about the joint axis (SIMULATION.md, section Joints).
             let shank = world.insert_body(
                 RigidBodyBuilder::dynamic()
-                    .translation(base + Vector::new(0.0, 0.0, -legs.thigh_m))
+                    .pose(Pose::from_parts(
+                        base + rotation * Vector::new(0.0, 0.0, -legs.thigh_m),
+                        rotation,
+                    ))
                     .additional_mass_properties(rod(
                         params.shank_mass_kg,
                         legs.shank_m,

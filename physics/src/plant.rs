@@ -1,19 +1,20 @@
 //! [`PhysicsPlant`]: the rigid-body robot behind the simulated chips.
 
 use rapier3d_f64::prelude::*;
-use stoch_hardware::config::{PhysicsParams, SimConfig, SimServoConfig};
+use stoch_hardware::config::{PhysicsParams, PushConfig, PushFrame, SimConfig, SimServoConfig};
 use stoch_hardware::sim::{BodyState, GroundTruth, Plant};
 use stoch_hardware::JOINT_COUNT;
 
 use crate::model::{Model, AXIS};
 use crate::servo::ServoDrive;
+use crate::terrain;
 use crate::LegLengths;
 
 /// A foot (or the trunk) is on the ground when the floor pushes on it with more than this: about
 /// 0.5 % of a foot's share of the robot's weight, well above the solver's residue.
 const CONTACT_FORCE_N: f64 = 0.05;
 
-/// The robot as a multibody on a flat floor, its eight servos as torque sources.
+/// The robot as a multibody on its terrain, its eight servos as torque sources.
 pub struct PhysicsPlant {
     model: Model,
     drives: [ServoDrive; JOINT_COUNT],
@@ -32,6 +33,13 @@ pub struct PhysicsPlant {
     specific_force_body_m_s2: Vector,
     /// The foot ball's centre in its shank's frame.
     foot_offset_m: Vector,
+    /// Simulated time since the plant was built: the sum of the steps.
+    time_s: f64,
+    /// Trunk and links: rapier knows the bodies' masses only after its first step.
+    mass_kg: f64,
+    /// `[[hardware.sim.physics.pushes]]` in time order, and the first not yet applied.
+    pushes: Vec<PushConfig>,
+    next_push: usize,
 }
 
 impl PhysicsPlant {
@@ -70,6 +78,10 @@ impl PhysicsPlant {
             com_velocity_m_s: Vector::ZERO,
             specific_force_body_m_s2: Vector::new(0.0, 0.0, sim.imu.gravity_mps2),
             foot_offset_m: Vector::new(0.0, 0.0, -(legs.shank_m - params.foot_radius_m)),
+            time_s: 0.0,
+            mass_kg: params.trunk_mass_kg + 4.0 * (params.thigh_mass_kg + params.shank_mass_kg),
+            pushes: sorted_pushes(&params.pushes),
+            next_push: 0,
         };
         plant.read_joints();
         plant
@@ -77,6 +89,78 @@ impl PhysicsPlant {
 
     fn trunk(&self) -> &RigidBody {
         &self.model.world.bodies[self.model.trunk]
+    }
+
+    /// The robot's nine bodies: trunk, then thigh and shank of each leg.
+    fn bodies(&self) -> impl Iterator<Item = &RigidBody> {
+        let bodies = &self.model.world.bodies;
+        let links = self.model.legs.iter().flat_map(|l| [l.thigh, l.shank]);
+        core::iter::once(self.model.trunk)
+            .chain(links)
+            .map(move |handle| &bodies[handle])
+    }
+
+    /// The total mass of the robot (trunk and eight links).
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// The velocity of the whole robot's centre of mass, world frame: its momentum over its
+    /// mass, which an impulse changes by impulse / mass. Rapier writes a multibody's velocities
+    /// back to its bodies one step late, so this (like `telemetry/body`'s velocity) is the
+    /// velocity at the end of the step before the last: a push shows one step after the
+    /// positions move with it. (The positions are no better a measure: rapier moves a free
+    /// multibody root's frame origin, not its centre of mass, with the centre of mass's velocity,
+    /// so a rolling trunk's centre of mass drifts by its roll rate times 35 mm.)
+    pub fn centre_of_mass_velocity_m_s(&self) -> [f64; 3] {
+        let momentum: Vector = self.bodies().map(|b| b.linvel() * b.mass()).sum();
+        (momentum / self.mass_kg).to_array()
+    }
+
+    /// Simulated time since the plant was built.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The height of the ground under world `x_m`, `y_m` (a ray cast onto the ground's
+    /// colliders), `None` off the ground.
+    pub fn ground_height_m(&self, x_m: f64, y_m: f64) -> Option<f64> {
+        terrain::height_m(&self.model.world, &self.model.ground, x_m, y_m)
+    }
+
+    /// The pushes due in the step from `time_s` to `time_s + dt_s`, summed as a world-frame
+    /// impulse: those whose time is nearest this step's start (within half a step after it, or
+    /// any time before it). Each is applied once.
+    fn due_impulse_n_s(&mut self, dt_s: f64) -> Vector {
+        let mut impulse = Vector::ZERO;
+        let due_before_s = self.time_s + 0.5 * dt_s;
+        while let Some(push) = self.pushes.get(self.next_push) {
+            if push.time_s >= due_before_s {
+                break;
+            }
+            let given = Vector::from_array(push.impulse_n_s);
+            impulse += match push.frame {
+                PushFrame::World => given,
+                PushFrame::Heading => {
+                    let (yaw, _, _) = self.trunk().rotation().to_euler(glamx::EulerRot::ZYX);
+                    Rotation::from_rotation_z(yaw) * given
+                }
+            };
+            self.next_push += 1;
+        }
+        impulse
+    }
+
+    /// A push as a constant force on the trunk's centre of mass over one step (`impulse / dt`):
+    /// rapier overwrites a multibody link's velocity from the multibody's own, so an impulse must
+    /// go through the forces, which reach the generalized coordinates through the Jacobians.
+    fn apply_pushes(&mut self, dt_s: f64) {
+        let impulse = self.due_impulse_n_s(dt_s);
+        let trunk = &mut self.model.world.bodies[self.model.trunk];
+        trunk.reset_forces(false);
+        if impulse != Vector::ZERO {
+            trunk.add_force(impulse / dt_s, true);
+        }
     }
 
     /// Joint angles and speeds from the link poses, in the controller's convention: the angle
@@ -164,11 +248,14 @@ impl PhysicsPlant {
     /// whose feet were in fact 2 to 4 cm up).
     fn touching(&self, collider: ColliderHandle) -> bool {
         let dt_s = self.model.world.integration_parameters.dt;
-        self.model
-            .world
-            .narrow_phase
-            .contact_pair(self.model.ground, collider)
-            .is_some_and(|pair| pair.total_impulse_magnitude() > CONTACT_FORCE_N * dt_s)
+        let pressing = |ground: &ColliderHandle| {
+            self.model
+                .world
+                .narrow_phase
+                .contact_pair(*ground, collider)
+                .map_or(0.0, |pair| pair.total_impulse_magnitude())
+        };
+        self.model.ground.iter().map(pressing).sum::<f64>() > CONTACT_FORCE_N * dt_s
     }
 }
 
@@ -179,8 +266,10 @@ impl Plant for PhysicsPlant {
             return;
         }
         self.apply_torques(targets_rad);
+        self.apply_pushes(dt_s);
         self.model.world.integration_parameters.dt = dt_s;
         self.model.world.step();
+        self.time_s += dt_s;
         self.read_joints();
         self.update_specific_force(dt_s);
     }
@@ -243,4 +332,11 @@ impl Plant for PhysicsPlant {
             foot_speed_m_s,
         })
     }
+}
+
+/// The pushes in time order (equal times keep their order in the file).
+fn sorted_pushes(pushes: &[PushConfig]) -> Vec<PushConfig> {
+    let mut sorted = pushes.to_vec();
+    sorted.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    sorted
 }

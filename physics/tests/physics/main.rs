@@ -1,7 +1,10 @@
 //! The physics plant through the real controller, loop, drivers and simulated bus
-//! (`stoch_robot::sim_report::SimRun`): standing, relaxing, walking, turning, determinism.
+//! (`stoch_robot::sim_report::SimRun`): standing, relaxing, walking, turning, determinism; the
+//! terrains and the pushes.
 
+mod push;
 mod stand;
+mod terrain;
 mod walk;
 
 use stoch_protocol::status::RobotMode;
