@@ -52,6 +52,12 @@ pub fn open_configured_hardware(
     open_hardware(kind, &config.hardware, prescale).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
+/// The hip spacing (front to hind, left to right, m) of `[hardware.sim.physics]`: one number for
+/// the physics plant, the viewer model (`describe`) and the odometry, so that they cannot disagree.
+pub fn hip_spacing_m(config: &RobotConfig) -> [f64; 2] {
+    config.hardware.sim.physics.hip_spacing_m
+}
+
 /// The leg lengths of `[control.geometry]`, for the physics plant.
 pub fn leg_lengths(config: &RobotConfig) -> stoch_physics::LegLengths {
     stoch_physics::LegLengths {
@@ -122,7 +128,8 @@ pub fn launch_with_recorder(
         config.rate_hz,
         hardware,
         loop_side,
-    );
+    )
+    .with_hip_spacing_m(hip_spacing_m(config));
     control.set_wake(wake);
     let (tap, feed) = crate::recorder::tap(config.rate_hz);
     control.set_recorder(tap);

@@ -5,9 +5,7 @@ use super::health::Histogram;
 use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
 use super::mode_requests::{ModeRequestReader, TakenRequests};
 use super::record::{LoopStatus, TickRecord};
-use crate::core::odometry::{
-    ImuSample, Odometry, OdometryInput, StanceWindows, STOCH_HIP_SPACING_M,
-};
+use crate::core::odometry::{Odometry, StanceWindows, STOCH_HIP_SPACING_M};
 use crate::core::params::{ControlParams, ServoFrame};
 use crate::core::{Controller, LegJoints, LEG_COUNT};
 use crate::safety::modes::ModeInputs;
@@ -18,13 +16,15 @@ use crate::safety::{
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
-use stoch_protocol::status::RobotMode;
 use stoch_protocol::telemetry::{JointSample, LoopHealth};
 use stoch_protocol::Mode;
 
 // The flight recorder's capture: a child module so it can read the loop's private state.
 #[path = "../recorder/capture.rs"]
 mod capture;
+// The odometry's inputs each tick: a child module for the same reason.
+#[path = "odometry_tap.rs"]
+mod odometry_tap;
 
 /// An event with the tick and time it happened at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -326,43 +326,6 @@ impl ControlLoop {
             running,
         });
         running
-    }
-
-    /// One odometry step on this tick's readings. The stance comes from the last tick's
-    /// command, the one the joints were following when the sensors were read.
-    fn update_odometry(&mut self, dt_s: f64) {
-        let readings = &self.readings;
-        let joints = std::array::from_fn(|leg| {
-            let (hip, knee) = (readings.joints[2 * leg], readings.joints[2 * leg + 1]);
-            (hip.valid && knee.valid).then(|| LegJoints::new(hip.angle_rad, knee.angle_rad))
-        });
-        let imu = &readings.imu;
-        let imu = imu.valid.then_some(ImuSample {
-            gyro_rad_s: imu.gyro_rad_s,
-            roll_rad: imu.roll_rad,
-            pitch_rad: imu.pitch_rad,
-        });
-        let stance = self.stance();
-        self.odometry.step(&OdometryInput {
-            joints,
-            stance,
-            imu,
-            dt_s,
-        });
-    }
-
-    /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,
-    /// the ramps between), and while walking those whose phase is in their path's back sweep.
-    fn stance(&self) -> [bool; LEG_COUNT] {
-        if self.last_commanded.is_none() {
-            return [false; LEG_COUNT];
-        }
-        if self.modes.mode() != RobotMode::Walk {
-            return [true; LEG_COUNT];
-        }
-        let out = self.controller.output();
-        let phases = std::array::from_fn(|leg| out.legs[leg].phase_rad);
-        self.stance_windows.stance(out.setpoints.gait, phases)
     }
 
     /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.

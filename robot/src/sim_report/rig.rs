@@ -74,7 +74,8 @@ impl SimRun {
             config.rate_hz,
             Box::new(hardware),
             loop_side,
-        );
+        )
+        .with_hip_spacing_m(crate::launch::hip_spacing_m(&config));
         Ok(SimRun {
             control,
             ends,
