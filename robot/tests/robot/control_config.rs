@@ -98,6 +98,25 @@ fn a_partial_gait_override_keeps_that_gaits_other_defaults() {
 }
 
 #[test]
+fn a_path_out_of_the_legs_reach_is_refused_shared_or_per_leg() {
+    let shared = "[control.gaits.trot]\nweights_y = [-2.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    let message = error_of(shared);
+    assert!(
+        message.contains("control.gaits.trot.weights_y")
+            && message.contains("twice the leg length"),
+        "{message}"
+    );
+    // A factor-ten typo in one leg's own path (bound's front legs have one by default).
+    let per_leg = "[control.gaits.bound.legs.fl]\nweights_x = [0.0, 0.2, 0.0, 0.0, 0.0, 0.0]\nweights_y = [-2.1, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    let message = error_of(per_leg);
+    assert!(
+        message.contains("control.gaits.bound.legs.fl.weights_y")
+            && message.contains("twice the leg length"),
+        "{message}"
+    );
+}
+
+#[test]
 fn per_leg_weights_reach_the_controller() {
     let text = "[control.gaits.trot.legs.hr]\nweights_x = [0.01, 0.03, 0.0, 0.0, 0.0, 0.0]\nweights_y = [-0.19, 0.0, -0.01, 0.0, 0.0, 0.0]\n";
     let config = RobotConfig::from_toml(text).expect("valid");

@@ -192,6 +192,9 @@ fn gait_config(key: &str, config: &ControlConfig, gait: Gait) -> Check {
         3.0,
         "Hz (at least the lower bound)",
     )?;
+    // Every path must stay within reach of the hip: a weight typo of a factor ten is caught here.
+    let reach = config.geometry.thigh_m + config.geometry.shank_m;
+    within_reach(&field("weights_y"), &gc.weights_x, &gc.weights_y, reach)?;
     for (leg, paths) in stoch_protocol::Leg::ALL
         .map(stoch_protocol::Leg::name)
         .iter()
@@ -200,21 +203,23 @@ fn gait_config(key: &str, config: &ControlConfig, gait: Gait) -> Check {
         if let Some(p) = paths {
             all_finite(&field(&format!("legs.{leg}.weights_x")), &p.weights_x)?;
             all_finite(&field(&format!("legs.{leg}.weights_y")), &p.weights_y)?;
+            let key = field(&format!("legs.{leg}.weights_y"));
+            within_reach(&key, &p.weights_x, &p.weights_y, reach)?;
         }
     }
-    // The path must stay within reach of the hip: a weight typo of a factor ten is caught here.
-    let reach = config.geometry.thigh_m + config.geometry.shank_m;
-    let extent: f64 = gc
-        .weights_x
-        .iter()
-        .chain(&gc.weights_y)
-        .map(|w| w.abs())
-        .sum();
-    if extent > 2.0 * reach {
+    Ok(())
+}
+
+/// A path whose weights add up to more than twice the leg length leaves the hip's reach.
+fn within_reach(key: &str, x: &[f64], y: &[f64], reach_m: f64) -> Result<(), ConfigError> {
+    let extent: f64 = x.iter().chain(y).map(|w| w.abs()).sum();
+    if extent > 2.0 * reach_m {
         return Err(ConfigError::invalid(
-            field("weights_y"),
-            format!("{:?}", gc.weights_y),
-            &format!("weights whose path stays within twice the leg length ({reach} m) of the hip"),
+            key.to_string(),
+            format!("{y:?}"),
+            &format!(
+                "weights whose path stays within twice the leg length ({reach_m} m) of the hip"
+            ),
         ));
     }
     Ok(())
