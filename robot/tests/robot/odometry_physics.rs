@@ -131,8 +131,8 @@ fn trot(turn: f64, seconds: f64) -> Vec<TickSample> {
 /// The heading (gyro) and the direction of travel (leg kinematics) follow the truth closely;
 /// the distance does not: the simulated trot's feet slip back while loaded (SIMULATION.md
 /// measures 0.2 m/s of slip at 2 Hz), and a no-slip estimate counts every slipped millimetre
-/// as progress, so it over-reads. The bounds say that, with room: over, never under, and not
-/// wildly.
+/// as progress, so it over-reads (1.5 to 2.1 times in 20 s runs). The bounds say that with
+/// room: a scale from 0.9 (a little under, for a short run's start-up) to 2.0, never wildly.
 #[test]
 fn odometry_follows_the_ground_truth_of_a_straight_and_a_turning_trot() {
     let straight = Drift::of(&trot(0.0, 3.0));

@@ -77,8 +77,8 @@ async fn put(session: &zenoh::Session, keys: &Keys, command: &Command) {
 }
 
 /// A read-only client: it sees the robot, receives telemetry (postcard and JSON), status and
-/// `info` replies, but nothing it publishes under `cmd/` takes effect. The robot's `cmd/**`
-/// subscriber is visible to it (its publisher has a match), so its commands do leave for the
+/// `info` replies, but nothing it publishes under `cmd/` takes effect. The robot's command
+/// subscribers are visible to it (its publisher has a match), so its commands do leave for the
 /// robot: it is the robot's access control that drops them, before they are decoded (they
 /// count neither as accepted nor as rejected). Its presence token and heartbeat do not make it
 /// the robot's operator, and `stoch-operator send` with its options is not confirmed.
@@ -114,7 +114,7 @@ pub async fn assert_reads_but_cannot_command(what: &str, options: &SessionOption
     {
         assert!(
             Instant::now() < deadline,
-            "{what}: the robot's cmd/** subscriber never reached the client"
+            "{what}: the robot's command subscribers never reached the client"
         );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
