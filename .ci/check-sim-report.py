@@ -16,6 +16,9 @@ TURN_RADIUS_M = 0.30
 # Bound and gallop walk forward (paper IV) across their 1.5 to 2.5 Hz band; measured 0.105 to
 # 0.182 m/s with the pitch-compensating front path (SIMULATION.md, section Bound).
 BOUND_GALLOP_SPEED_M_S = 0.05
+# Pace walks forward across its 1 to 2.5 Hz band; measured 0.078 to 0.300 m/s with the rocking
+# path, 0.059 m/s the slowest of its one-at-a-time neighbours (SIMULATION.md, section Pace).
+PACE_SPEED_M_S = 0.05
 
 
 def main(path):
@@ -60,6 +63,11 @@ def main(path):
             if r:
                 check(r["forward_speed_m_s"] > BOUND_GALLOP_SPEED_M_S,
                       f"{gait} at {frequency_hz} Hz: {r['forward_speed_m_s']:.3f} m/s forward")
+    for frequency_hz in (1.0, 1.5, 2.0, 2.5):
+        r = find("gait", "pace", frequency_hz)
+        if r:
+            check(r["forward_speed_m_s"] > PACE_SPEED_M_S,
+                  f"pace at {frequency_hz} Hz: {r['forward_speed_m_s']:.3f} m/s forward")
     for turn, sign in ((1.0, 1.0), (-1.0, -1.0)):
         r = find("turn", "trot", 2.0, turn=turn)
         if r:

@@ -23,9 +23,9 @@ pub const RECORDED_TROT_WEIGHTS: PathWeights = PathWeights {
     y: [-0.2000, -0.0020, -0.0149, -0.0013, -0.0046, -0.0029],
 };
 
-/// The high-duty path of `pronk`, and the core's fallback for `bound` and `gallop` (their
-/// configured defaults are the pitch-compensating front and hind paths of
-/// `core::config::gaits`, which walk forward where this one creeps back): stance 75 % of the cycle (flat within
+/// The core's fallback path for `bound`, `gallop` and `pronk` (their configured defaults are
+/// the pitch-compensating front and hind paths of `core::config::gaits`, which walk forward
+/// where this one creeps back or hops in place): stance 75 % of the cycle (flat within
 /// 1.1 cm), a 0.069 m sweep and a 1.9 cm lift. With the trot's 58 % stance a fore or hind pair
 /// (or all four feet) is in the air for 42 % of the cycle with the centre of mass 0.125 m
 /// from the support line, and the trunk tips over within 2 s; with 75 % every pair overlaps
@@ -33,6 +33,21 @@ pub const RECORDED_TROT_WEIGHTS: PathWeights = PathWeights {
 pub const HIGH_DUTY_WEIGHTS: PathWeights = PathWeights {
     x: [0.0, 0.02247, 0.02095, 0.0111, -0.00091, -0.00322],
     y: [-0.20678, 0.00443, -0.004, 0.00051, -0.0047, -0.00253],
+};
+
+/// The rocking path of `pace`: the leg is shortest at mid-stance (y −16.4 cm at 120°) and
+/// longest around lift-off and through the swing (−20.2 cm), a 3.9 cm leg-length swing, with a
+/// 0.085 m back-sweep over the first 68 % of the cycle centred 1 cm ahead of the hip. Least squares
+/// over the basis to a 70 % stance whose height rises 4 cm mid-stance and a 1 cm swing lift.
+/// With a lateral pair swinging, only the other pair, 0.12 m to the side of the centre of mass,
+/// carries the trunk; with the trot's flat stance the trunk rolled towards the swinging side,
+/// the swing feet dragged forward on the floor and the pace walked backwards. Here the stance
+/// pair is at its shortest while the other pair swings (its swing is 72° to 180° of this leg's
+/// phase), so it lowers its own side: the trunk rolls towards the feet that carry it, the
+/// swinging side is the high one and its feet clear the floor (SIMULATION.md, section Pace).
+pub const ROCKING_PACE_WEIGHTS: PathWeights = PathWeights {
+    x: [0.01019, 0.02976, 0.02115, 0.01191, -0.00426, -0.00396],
+    y: [-0.18576, -0.01121, 0.01583, -0.00059, -0.00303, -0.0011],
 };
 
 /// The high-step, short-stride path of `modified-trot-1`.
@@ -59,6 +74,7 @@ pub fn default_weights(gait: Gait) -> PathWeights {
     match gait {
         Gait::ModifiedTrot1 => HIGH_STEP_WEIGHTS,
         Gait::Bound | Gait::Gallop | Gait::Pronk => HIGH_DUTY_WEIGHTS,
+        Gait::Pace => ROCKING_PACE_WEIGHTS,
         _ => DEFAULT_WEIGHTS,
     }
 }

@@ -69,10 +69,12 @@ pub const PITCH_COMP_FRONT: PathWeightsConfig = PathWeightsConfig {
 };
 
 /// The per-leg paths a gait has by default: the pitch-compensating front path for the gaits
-/// whose front pair swings together (bound, gallop).
+/// whose front pair swings together (bound, gallop, pronk). Pronk pitches like a bound (with the
+/// high-duty path its hind pair lands about half a cycle after the front at 1.5 and 2 Hz, and
+/// the trunk pitches 6 to 11° rms) and walks forward on the same pair of paths.
 pub fn default_legs(gait: Gait) -> LegPaths {
     match gait {
-        Gait::Bound | Gait::Gallop => LegPaths {
+        Gait::Bound | Gait::Gallop | Gait::Pronk => LegPaths {
             fl: Some(PITCH_COMP_FRONT),
             fr: Some(PITCH_COMP_FRONT),
             ..LegPaths::default()
@@ -85,7 +87,7 @@ pub fn default_legs(gait: Gait) -> LegPaths {
 /// the front legs their own).
 fn default_shared_weights(gait: Gait) -> PathWeights {
     match gait {
-        Gait::Bound | Gait::Gallop => PITCH_COMP_HIND.into(),
+        Gait::Bound | Gait::Gallop | Gait::Pronk => PITCH_COMP_HIND.into(),
         _ => default_weights(gait),
     }
 }
@@ -208,24 +210,56 @@ gait_table! {
 mod tests {
     use super::*;
     use crate::core::config::parse_toml;
+    use crate::core::gait::ROCKING_PACE_WEIGHTS;
+    use crate::core::trajectory::basis;
 
     fn gaits(text: &str) -> GaitsConfig {
         parse_toml(text).expect("a valid gaits table")
     }
 
     #[test]
-    fn bound_and_gallop_default_to_the_pitch_compensating_front_path() {
-        for gait in [Gait::Bound, Gait::Gallop] {
+    fn bound_gallop_and_pronk_default_to_the_pitch_compensating_front_path() {
+        for gait in [Gait::Bound, Gait::Gallop, Gait::Pronk] {
             let gc = GaitConfig::default_for(gait);
             assert_eq!(gc.legs.fl, Some(PITCH_COMP_FRONT));
             assert_eq!(gc.legs.fr, Some(PITCH_COMP_FRONT));
             assert_eq!((gc.legs.hl, gc.legs.hr), (None, None));
             assert_eq!(gc.weights_y, PITCH_COMP_HIND.weights_y);
         }
-        assert_eq!(
-            GaitConfig::default_for(Gait::Pronk).legs,
-            LegPaths::default()
+    }
+
+    #[test]
+    fn pace_defaults_to_the_rocking_path_on_every_leg() {
+        let gc = GaitConfig::default_for(Gait::Pace);
+        assert_eq!(gc.legs, LegPaths::default());
+        assert_eq!(gc.weights_x, ROCKING_PACE_WEIGHTS.x);
+        assert_eq!(gc.weights_y, ROCKING_PACE_WEIGHTS.y);
+        assert_eq!(gc.offsets_cycles, [0.0, 0.5, 0.0, 0.5]);
+    }
+
+    /// The rocking pace's shape, which the roll mechanics need (SIMULATION.md, section Pace):
+    /// the leg is shortest at mid-stance, while the other lateral pair swings, by more than 3 cm,
+    /// and the foot sweeps back over that part of the cycle.
+    #[test]
+    fn the_rocking_pace_path_is_shortest_at_mid_stance() {
+        let path = |w: &[f64; 6], phase_rad: f64| {
+            w.iter()
+                .zip(basis(phase_rad))
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+        };
+        let y = |deg: f64| path(&ROCKING_PACE_WEIGHTS.y, deg.to_radians());
+        let x = |deg: f64| path(&ROCKING_PACE_WEIGHTS.x, deg.to_radians());
+        assert!(
+            y(120.0) - y(0.0) > 0.03,
+            "shorter at mid-stance than at touchdown"
         );
+        assert!(
+            y(120.0) - y(285.0) > 0.035,
+            "shorter at mid-stance than in swing"
+        );
+        assert!(x(0.0) - x(240.0) > 0.08, "the stance sweeps back");
+        assert!(x(300.0) > x(270.0), "the swing returns forward");
     }
 
     #[test]
