@@ -9,6 +9,7 @@
 //! architectures and glibc versions, and a flight recording made on the Pi must replay bit for
 //! bit on a laptop (docs/recorder.md).
 
+pub mod attitude;
 pub mod config;
 pub mod controller;
 pub mod cpg;

@@ -1,7 +1,7 @@
 //! The configuration resolved once at start-up into what the tick uses directly: radians,
 //! per-channel servo maps, the gait table as an array and the speed envelope.
 
-use super::config::{ConfigError, ControlConfig, GaitConfig};
+use super::config::{AttitudeConfig, ConfigError, ControlConfig, GaitConfig};
 use super::cpg::CpgGains;
 use super::gait::{GaitParams, GaitTable};
 use super::geometry::{FootPosition, LegJoints, JOINT_COUNT, LEG_COUNT};
@@ -31,6 +31,8 @@ pub struct ControlParams {
     pub envelope: SpeedEnvelope,
     /// The speed the stride scaling aims for: the servo limit times the headroom, rad/s.
     pub stride_speed_target_rad_s: f64,
+    /// `[control.attitude]` as it was given (the loop adds the hip spacing).
+    pub attitude: AttitudeConfig,
 }
 
 impl ControlParams {
@@ -79,6 +81,7 @@ impl ControlParams {
             gaits,
             envelope,
             stride_speed_target_rad_s: limits.max_speed_rad_s * lim.speed_headroom,
+            attitude: config.attitude,
         })
     }
 }

@@ -5,6 +5,7 @@ use super::health::Histogram;
 use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
 use super::mode_requests::{ModeRequestReader, TakenRequests};
 use super::record::{LoopStatus, TickRecord};
+use crate::core::attitude::AttitudeGains;
 use crate::core::odometry::{Odometry, StanceWindows, STOCH_HIP_SPACING_M};
 use crate::core::params::{ControlParams, ServoFrame};
 use crate::core::{Controller, LegJoints, LEG_COUNT};
@@ -25,6 +26,9 @@ mod capture;
 // The odometry's inputs each tick: a child module for the same reason.
 #[path = "odometry_tap.rs"]
 mod odometry_tap;
+// The attitude feedback's input each tick: a child module for the same reason.
+#[path = "attitude_tap.rs"]
+mod attitude_tap;
 
 /// An event with the tick and time it happened at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -153,6 +157,8 @@ pub struct ControlLoop {
     /// observes, so the flight recorder's keyframes leave it out and replay stays exact.
     odometry: Odometry,
     stance_windows: StanceWindows,
+    /// The attitude feedback law (stateless: its only memory is the controller's foot filter).
+    attitude: AttitudeGains,
 }
 
 fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
@@ -180,6 +186,7 @@ impl ControlLoop {
         let params = controller.params();
         let odometry = Odometry::new(params.kinematics, STOCH_HIP_SPACING_M);
         let stance_windows = StanceWindows::new(&params.gaits);
+        let attitude = AttitudeGains::new(params, STOCH_HIP_SPACING_M);
         if safety.start_mode == stoch_protocol::status::RobotMode::Stand {
             modes.queue_start_request(Mode::Stand);
         }
@@ -201,6 +208,7 @@ impl ControlLoop {
             recorder: None,
             odometry,
             stance_windows,
+            attitude,
         }
     }
 
@@ -232,6 +240,7 @@ impl ControlLoop {
         let report = self.hardware.read_sensors(timing.dt_s, &mut self.readings);
         self.faults.on_read(&report, &mut |e| events.push(e));
         self.update_odometry(timing.dt_s);
+        self.update_attitude();
 
         let desired = self.channels.mailbox.latest();
         let mut requests = self.mode_requests.take(&desired.mode_requests);

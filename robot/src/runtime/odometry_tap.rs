@@ -8,10 +8,13 @@ use crate::core::{LegJoints, LEG_COUNT};
 use stoch_protocol::status::RobotMode;
 
 impl ControlLoop {
-    /// The hip spacing the odometry uses (front to hind, left to right, m), from the robot's
-    /// configuration; the default is Stoch's. Set before the first tick: it restarts the estimate.
+    /// The hip spacing the odometry and the attitude feedback use (front to hind, left to
+    /// right, m), from the robot's configuration; the default is Stoch's. Set before the first
+    /// tick: it restarts the estimate.
     pub fn with_hip_spacing_m(mut self, hip_spacing_m: [f64; 2]) -> Self {
         self.odometry = Odometry::new(self.controller.params().kinematics, hip_spacing_m);
+        self.attitude =
+            crate::core::attitude::AttitudeGains::new(self.controller.params(), hip_spacing_m);
         self
     }
 

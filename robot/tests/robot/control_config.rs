@@ -231,3 +231,26 @@ fn an_endless_configuration_file_is_refused_without_reading_it_all() {
         "{message}"
     );
 }
+
+#[test]
+fn the_attitude_section_is_off_by_default_and_its_errors_name_the_key() {
+    let config = RobotConfig::from_toml("[control.attitude]\nenabled = true\n").expect("valid");
+    assert!(config.control.attitude.enabled);
+    let message = error_of("[control.attitude]\nmax_correction_m = 0.5\n");
+    assert!(
+        message.contains("control.attitude.max_correction_m") && message.contains("0.5"),
+        "{message}"
+    );
+    let message = error_of("[control.attitude]\npitch_gain_per_s = -1\n");
+    assert!(
+        message.contains("control.attitude.pitch_gain_per_s") && message.contains("0 to 100"),
+        "{message}"
+    );
+    let message = error_of("[control.attitude]\nroll_rate_gain = inf\n");
+    assert!(
+        message.contains("control.attitude.roll_rate_gain"),
+        "{message}"
+    );
+    let message = error_of("[control.attitude]\nkp = 3\n");
+    assert!(message.contains("kp"), "{message}");
+}

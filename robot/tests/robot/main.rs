@@ -1,6 +1,7 @@
 //! The robot crate's one integration-test binary (each extra binary would link everything again).
 
 mod alloc_counter;
+mod attitude;
 mod authority;
 mod authority_props;
 mod authority_rig;

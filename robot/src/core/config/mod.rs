@@ -6,11 +6,13 @@
 //! After parsing, [`ControlConfig::validate`] checks every value and names the key, the value
 //! and what is allowed.
 
+mod attitude;
 mod error;
 mod gaits;
 mod servos;
 mod validate;
 
+pub use attitude::AttitudeConfig;
 pub use error::{parse_toml, ConfigError};
 pub use gaits::{GaitConfig, GaitsConfig, LegPaths, PathWeightsConfig};
 pub use servos::{ServoConfig, ServosConfig};
@@ -28,6 +30,7 @@ pub struct ControlConfig {
     pub pwm: PwmConfig,
     pub servos: ServosConfig,
     pub gaits: GaitsConfig,
+    pub attitude: AttitudeConfig,
 }
 
 /// Filter and coupling gains (docs/control-law.md, section Default gains).

@@ -131,7 +131,7 @@ pub(super) fn control(config: &ControlConfig, prefix: &str) -> Check {
     for gait in Gait::ALL {
         gait_config(&key(&format!("gaits.{gait}")), config, gait)?;
     }
-    Ok(())
+    config.attitude.validate(&key("attitude."))
 }
 
 fn servo_config(key: &str, servo: &ServoConfig) -> Check {

@@ -1,0 +1,23 @@
+//! The loop's attitude tap: each tick's IMU attitude, through the pure law in `core::attitude`,
+//! into the controller's foot-filter feedback Δ. A child module of `control_loop`, so it reads
+//! the loop's private state without widening its interface.
+
+use super::ControlLoop;
+use crate::core::attitude::AttitudeSample;
+
+impl ControlLoop {
+    /// Sets Δ from this tick's IMU reading, before the controller steps. Disabled, or with an
+    /// invalid reading, Δ is zero and the feet return to their path with the filter's lag.
+    pub(super) fn update_attitude(&mut self) {
+        let imu = &self.readings.imu;
+        let sample = AttitudeSample {
+            roll_rad: imu.roll_rad,
+            pitch_rad: imu.pitch_rad,
+            roll_rate_rad_s: imu.gyro_rad_s[0],
+            pitch_rate_rad_s: imu.gyro_rad_s[1],
+            valid: imu.valid,
+        };
+        let delta = self.attitude.feedback(&sample);
+        self.controller.set_foot_feedback(delta);
+    }
+}
