@@ -24,7 +24,7 @@ import time
 import zenoh
 
 MODES = {"relax", "stand", "walk", "sit", "estop"}
-TELEMETRY = ("joints", "cpg", "imu", "limits", "loop")
+TELEMETRY = ("joints", "cpg", "imu", "limits", "loop", "odometry")
 JOINT_FIELDS = ("target_rad", "commanded_rad", "measured_rad", "pulse_us")
 CPG_LEG_FIELDS = ("phase_rad", "offset_rad", "turn_alpha", "foot_x_m", "foot_y_m")
 STATUS_NUMBERS = ("frequency_hz", "amplitude", "turn", "height_m")
@@ -98,6 +98,18 @@ def check_body(msg):
          and all(isinstance(c, bool) for c in contacts), "`contacts` is not an array of 4 booleans")
 
 
+def check_odometry(msg):
+    """telemetry/odometry: the robot's own estimate of its planar motion (start frame)."""
+    for field in ("position_m", "velocity_m_s"):
+        values = msg.get(field)
+        need(isinstance(values, list) and len(values) == 2, f"`{field}` is not an array of 2")
+        need(all(is_number(v) for v in values), f"`{field}` holds a non-number")
+    check_numbers(msg, ("yaw_rad", "yaw_rate_rad_s", "distance_m"), "")
+    stance = msg.get("stance")
+    need(isinstance(stance, list) and len(stance) == 4
+         and all(isinstance(c, bool) for c in stance), "`stance` is not an array of 4 booleans")
+
+
 def check_event(msg):
     need(isinstance(msg.get("kind"), str), "`kind` is not a string")
     need(isinstance(msg.get("message"), str), "`message` is not a string")
@@ -110,6 +122,7 @@ CHECKS = {
     "telemetry/limits": lambda msg: None,
     "telemetry/loop": lambda msg: None,
     "telemetry/body": check_body,
+    "telemetry/odometry": check_odometry,
     "status": check_status,
     "events": check_event,
 }
