@@ -127,7 +127,8 @@ pub fn replay(recording: &Recording) -> anyhow::Result<ReplayReport> {
         config.rate_hz,
         Box::new(hardware),
         loop_side,
-    );
+    )
+    .with_hip_spacing_m(crate::launch::hip_spacing_m(&config));
     control.restore(&recording.keyframe);
     let (tap, mut replayed) = super::tap(config.rate_hz);
     control.set_recorder(tap);

@@ -82,7 +82,8 @@ pub fn record(config: &RobotConfig) -> anyhow::Result<Recording> {
         config.rate_hz,
         Box::new(hardware),
         loop_side,
-    );
+    )
+    .with_hip_spacing_m(crate::launch::hip_spacing_m(config));
     let (tap, feed) = super::tap(config.rate_hz);
     control.set_recorder(tap);
     let settings = RecorderSettings {
