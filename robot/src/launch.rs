@@ -250,7 +250,9 @@ fn claim_robot_id(session: &zenoh::Session, keys: &Keys, wait: bool) -> anyhow::
     while id_taken(session, keys)? {
         if !wait {
             anyhow::bail!(
-                "another robot with id {0} is already on the network (its stoch/{0}/alive                  token is present); give this one another --robot-id, stop the other, or                  start with --wait-if-id-taken",
+                "another robot with id {0} is already on the network (its stoch/{0}/alive \
+                 token is present); give this one another --robot-id, stop the other, or \
+                 start with --wait-if-id-taken",
                 keys.robot_id()
             );
         }

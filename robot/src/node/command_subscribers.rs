@@ -4,7 +4,7 @@
 //! every other key under `cmd/`, whose samples are rejected with a reason. Why not `cmd/**`
 //! alone: Zenoh caches the route of a sample only for a key that has a declaration of its own.
 //! A command key covered by nothing but the wildcard is matched against every declaration of the
-//! session on every sample, which cost a command about 45 µs at the median and more at the tail
+//! session on every sample, which cost a command 15 to 20 µs at the median and more at the tail
 //! over a raw put to a declared key (BENCHMARKS.md, command latency). Each sample is handled
 //! once: a per-key subscriber takes only its own key, the wildcard only the keys no per-key
 //! subscriber takes (a put to `cmd/*` reaches every subscriber, and only the wildcard's handles it).

@@ -290,12 +290,12 @@ impl NodeState {
             status.watchdog,
             Watchdog::OperatorLostStand | Watchdog::OperatorLostSit
         );
-        let Some(holder) = self.control.holder().map(str::to_string) else {
-            return;
-        };
         if !lapsed || status.holder_epoch != self.control.epoch() {
             return;
         }
+        let Some(holder) = self.control.holder().map(str::to_string) else {
+            return;
+        };
         let cause = if self.operators.token_present(&holder) {
             ControlCause::LeaseLapsed
         } else {
