@@ -30,7 +30,8 @@
 //! box and servo speed are applied after the filter, so they keep the last word.
 
 use super::config::AttitudeConfig;
-use super::geometry::{FootPosition, Leg, LEG_COUNT};
+use super::geometry::{FootPosition, LEG_COUNT};
+use super::odometry::{END, SIDE};
 use super::params::ControlParams;
 
 /// The law's parameters, resolved from `[control.attitude]` and the hip spacing.
@@ -63,22 +64,6 @@ pub struct AttitudeSample {
     pub valid: bool,
 }
 
-/// +1 for a left leg, −1 for a right one.
-fn side(leg: usize) -> f64 {
-    match Leg::ALL[leg] {
-        Leg::Fl | Leg::Hl => 1.0,
-        Leg::Fr | Leg::Hr => -1.0,
-    }
-}
-
-/// +1 for a front leg, −1 for a hind one.
-fn fore(leg: usize) -> f64 {
-    match Leg::ALL[leg] {
-        Leg::Fl | Leg::Fr => 1.0,
-        Leg::Hl | Leg::Hr => -1.0,
-    }
-}
-
 impl AttitudeGains {
     /// The law of `params` (its `[control.attitude]` and a_X) on a trunk with this hip spacing.
     pub fn new(params: &ControlParams, hip_spacing_m: [f64; 2]) -> Self {
@@ -100,8 +85,8 @@ impl AttitudeGains {
         let half_l = 0.5 * self.hip_spacing_m[0];
         let (sin_roll, sin_pitch) = (libm::sin(s.roll_rad), libm::sin(s.pitch_rad));
         std::array::from_fn(|leg| {
-            let lateral = -side(leg) * half_w;
-            let longitudinal = fore(leg) * half_l;
+            let lateral = -SIDE[leg] * half_w;
+            let longitudinal = END[leg] * half_l;
             [
                 lateral * sin_roll,
                 longitudinal * sin_pitch,

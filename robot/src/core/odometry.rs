@@ -32,9 +32,9 @@ pub const NO_STANCE_DECAY_PER_S: f64 = 5.0;
 const SWEEP_SAMPLES: usize = 720;
 
 /// Left-side legs (FL, HL) are at +y: the sign of each leg's hip y.
-const SIDE: [f64; LEG_COUNT] = [1.0, -1.0, 1.0, -1.0];
+pub(super) const SIDE: [f64; LEG_COUNT] = [1.0, -1.0, 1.0, -1.0];
 /// Fore legs (FL, FR) are at +x.
-const END: [f64; LEG_COUNT] = [1.0, 1.0, -1.0, -1.0];
+pub(super) const END: [f64; LEG_COUNT] = [1.0, 1.0, -1.0, -1.0];
 
 /// The phases of a cycle in which a leg is taken to be in stance: `[start, start + length)`,
 /// wrapping at 2π.

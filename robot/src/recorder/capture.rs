@@ -3,11 +3,9 @@
 //! module of `runtime::control_loop` (included there with `#[path]`), so it reads the loop's
 //! state without widening its fields; nothing here allocates or blocks.
 
-use super::{ControlLoop, TickTiming};
+use super::{flatten, ControlLoop, TickTiming};
 use crate::core::params::ServoFrame;
-use crate::recorder::frame::{
-    flat_pose, read_error_mask, LoopSnapshot, TickFrame, TickInput, TickResult,
-};
+use crate::recorder::frame::{read_error_mask, LoopSnapshot, TickFrame, TickInput, TickResult};
 use crate::recorder::RecorderTap;
 use crate::runtime::mailbox::DesiredState;
 use crate::safety::ramp::Pose;
@@ -106,10 +104,10 @@ impl ControlLoop {
                 watchdog: c.watchdog,
                 faults: self.faults.active(),
                 target_rad: match c.actuation {
-                    Actuation::Pose(pose) => Some(flat_pose(&pose)),
+                    Actuation::Pose(pose) => Some(flatten(&pose)),
                     Actuation::Off => None,
                 },
-                commanded_rad: c.commanded.map(flat_pose),
+                commanded_rad: c.commanded.map(flatten),
                 counts: c.servo_frame.map(|f| f.counts),
                 limited: *c.limited,
                 events: u8::try_from(c.events).unwrap_or(u8::MAX),

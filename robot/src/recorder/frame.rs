@@ -111,8 +111,3 @@ pub struct LoopSnapshot {
     pub watchdog: OperatorWatchdog,
     pub faults: FaultMonitor,
 }
-
-/// The bits of a pose, joint order (FL hip, FL knee, FR hip, ...).
-pub fn flat_pose(pose: &Pose) -> [f64; JOINT_COUNT] {
-    std::array::from_fn(|j| pose[j / 2].as_array()[j % 2])
-}

@@ -61,14 +61,7 @@ impl AttitudeConfig {
     }
 }
 
+/// `[0, hi]`, in the same words as every other range check.
 fn range(key: &str, value: f64, hi: f64, unit: &str) -> Result<(), ConfigError> {
-    if value.is_finite() && (0.0..=hi).contains(&value) {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            key,
-            value,
-            &format!("a number from 0 to {hi} {unit}"),
-        ))
-    }
+    super::validate::in_range(key, value, 0.0, hi, unit)
 }

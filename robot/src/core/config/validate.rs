@@ -6,7 +6,7 @@ use stoch_protocol::Gait;
 
 type Check = Result<(), ConfigError>;
 
-fn in_range(key: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Check {
+pub(super) fn in_range(key: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Check {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
