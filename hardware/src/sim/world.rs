@@ -94,14 +94,17 @@ impl SimWorld {
         world
     }
 
-    /// Takes the attitude, rate and specific force from a plant that moves the body.
-    fn read_body(&mut self) {
-        if let Some(body) = self.plant.body() {
-            let [w, i, j, k] = body.attitude_wxyz;
-            self.attitude = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
-            self.body_rate_rad_s = Vector3::from(body.rate_body_rad_s);
-            self.specific_force_body_m_s2 = Some(Vector3::from(body.specific_force_body_m_s2));
-        }
+    /// Takes the attitude, rate and specific force from a plant that moves the body; false if
+    /// the plant has no body of its own.
+    fn read_body(&mut self) -> bool {
+        let Some(body) = self.plant.body() else {
+            return false;
+        };
+        let [w, i, j, k] = body.attitude_wxyz;
+        self.attitude = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
+        self.body_rate_rad_s = Vector3::from(body.rate_body_rad_s);
+        self.specific_force_body_m_s2 = Some(Vector3::from(body.specific_force_body_m_s2));
+        true
     }
 
     pub fn time_s(&self) -> f64 {
@@ -130,9 +133,7 @@ impl SimWorld {
                 .and_then(|pulse| target_for_pulse_us(&self.servo_configs[channel], pulse));
         }
         self.plant.step(dt_s, &self.targets_rad);
-        if self.plant.body().is_some() {
-            self.read_body();
-        } else {
+        if !self.read_body() {
             let turn = UnitQuaternion::from_scaled_axis(self.body_rate_rad_s * dt_s);
             self.attitude *= turn;
         }
