@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use stoch_protocol::{
-    Command, CommandKind, EventKind, Gait, Keys, Message, Mode, RobotMode, Status,
+    Command, CommandKind, DriveMode, EventKind, Gait, Keys, Message, Mode, RobotMode, Status,
 };
 use tokio::time::Instant;
 
@@ -109,6 +109,12 @@ pub fn in_force(command: &Command, status: &Status) -> bool {
         Command::Mode(m) => RobotMode::from_mode(m) == Some(status.mode),
         Command::Heartbeat(_) => true,
         Command::TakeControl(ref id) => status.controlled_by.as_deref() == Some(id.as_str()),
+        Command::Velocity(v) => {
+            status.drive_mode == DriveMode::Velocity
+                && status.velocity.is_some_and(|s| {
+                    close(s.forward_m_s, v.forward_m_s) && close(s.yaw_rate_rad_s, v.yaw_rate_rad_s)
+                })
+        }
     }
 }
 
@@ -256,5 +262,6 @@ pub fn shown_value(c: &Command) -> String {
         Command::Amplitude(v) | Command::Turn(v) => format!("{v}"),
         Command::Heartbeat(h) => format!("{} #{}", h.operator, h.seq),
         Command::TakeControl(id) => id.clone(),
+        Command::Velocity(v) => format!("{} m/s, {} rad/s", v.forward_m_s, v.yaw_rate_rad_s),
     }
 }

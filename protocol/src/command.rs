@@ -4,7 +4,8 @@
 //! `-0.5`, `0.2`, `"walk"`, `{"operator": "laptop", "seq": 17}`, `"laptop"` (take-control).
 //! Postcard: the same value serialized alone (a gait or mode is its varint index, a number is an
 //! 8-byte little-endian `f64`, a heartbeat is the string then the varint `seq`, take-control the
-//! string).
+//! string). `cmd/velocity` is the one object: JSON `{"forward_m_s": 0.3, "yaw_rate_rad_s": 0.0}`,
+//! postcard the two `f64` in that order.
 //!
 //! Who sent a command is not in its value: the sender puts its operator id in the sample's
 //! attachment ([`decode_sender`]), so the robot can tell the operator in control from the others
@@ -18,6 +19,7 @@ use crate::error::{EncodeError, PayloadError};
 use crate::keys::{parse_key, validate_operator_id, CommandKind, IdError, KeyError, KeyKind};
 use crate::schema::{parse_encoding, Format, Marking, Schema};
 use crate::setpoint::{range, Gait, Mode, UnknownName};
+use crate::velocity::{VelocityCommand, VelocityField};
 use crate::MAX_PAYLOAD_BYTES;
 
 /// `cmd/heartbeat`: sent at 10 to 20 Hz; the watchdog stands the robot when it stops.
@@ -45,6 +47,8 @@ pub enum Command {
     Heartbeat(Heartbeat),
     /// `cmd/take-control`: this operator takes control authority (same id rule as heartbeats).
     TakeControl(String),
+    /// `cmd/velocity`: track this forward speed and yaw rate (velocity drive mode).
+    Velocity(VelocityCommand),
 }
 
 /// A command that was not accepted. Prints as a sentence naming the key, the value and what is
@@ -58,15 +62,21 @@ pub enum CommandError {
         kind: CommandKind,
         error: PayloadError,
     },
-    /// A number outside its range.
+    /// A number outside its range. `field` names the field of a `cmd/velocity` object, `None`
+    /// for the commands that carry one number.
     OutOfRange {
         kind: CommandKind,
+        field: Option<VelocityField>,
         value: f64,
         min: f64,
         max: f64,
     },
-    /// NaN or infinite.
-    NotFinite { kind: CommandKind, value: f64 },
+    /// NaN or infinite (`field` as for [`CommandError::OutOfRange`]).
+    NotFinite {
+        kind: CommandKind,
+        field: Option<VelocityField>,
+        value: f64,
+    },
     /// A gait or mode name that does not exist.
     UnknownName {
         kind: CommandKind,
@@ -106,21 +116,27 @@ impl fmt::Display for CommandError {
             }
             CommandError::OutOfRange {
                 kind,
+                field,
                 value,
                 min,
                 max,
             } => {
-                let u = unit(*kind);
+                let u = field.map_or(unit(*kind), VelocityField::unit);
+                let name = field_prefix(*field);
                 write!(
                     f,
-                    "{key}: {value:?}{u} is out of range; allowed {min:?} to {max:?}{u}"
+                    "{key}: {name}{value:?}{u} is out of range; allowed {min:?} to {max:?}{u}"
                 )
             }
-            CommandError::NotFinite { kind, value } => {
+            CommandError::NotFinite { kind, field, value } => {
+                let allowed = match field {
+                    Some(field) => allowed_field(*field),
+                    None => allowed(*kind),
+                };
+                let name = field_prefix(*field);
                 write!(
                     f,
-                    "{key}: {value:?} is not a finite number; allowed {}",
-                    allowed(*kind)
+                    "{key}: {name}{value:?} is not a finite number; allowed {allowed}"
                 )
             }
             CommandError::UnknownName { error, .. } => write!(f, "{key}: {error}"),
@@ -139,7 +155,18 @@ impl fmt::Display for CommandError {
 
 impl std::error::Error for CommandError {}
 
-/// The range of a numeric command.
+/// `"forward_m_s "` before a value in an error sentence, or nothing.
+fn field_prefix(field: Option<VelocityField>) -> String {
+    field.map(|f| format!("{} ", f.name())).unwrap_or_default()
+}
+
+fn allowed_field(field: VelocityField) -> String {
+    let r = field.range();
+    format!("{:?} to {:?}{}", r.start(), r.end(), field.unit())
+}
+
+/// The range of a command that carries one number (`cmd/velocity` carries two: see
+/// [`VelocityField::range`]).
 pub const fn range_of(kind: CommandKind) -> Option<RangeInclusive<f64>> {
     match kind {
         CommandKind::Frequency => Some(range::FREQUENCY_HZ),
@@ -172,6 +199,11 @@ fn expected(kind: CommandKind) -> String {
         CommandKind::Mode => format!("a mode name, one of {}", Mode::names()),
         CommandKind::Heartbeat => r#"{"operator": "<id>", "seq": <integer>}"#.to_string(),
         CommandKind::TakeControl => "an operator id as a string".to_string(),
+        CommandKind::Velocity => format!(
+            r#"{{"forward_m_s": <{}>, "yaw_rate_rad_s": <{}>}}"#,
+            allowed_field(VelocityField::Forward),
+            allowed_field(VelocityField::YawRate)
+        ),
         _ => format!("a number from {}", allowed(kind)),
     }
 }
@@ -187,6 +219,7 @@ impl Command {
             Command::Mode(_) => CommandKind::Mode,
             Command::Heartbeat(_) => CommandKind::Heartbeat,
             Command::TakeControl(_) => CommandKind::TakeControl,
+            Command::Velocity(_) => CommandKind::Velocity,
         }
     }
 
@@ -209,22 +242,16 @@ impl Command {
             | Command::Height(v) => *v,
             Command::Heartbeat(hb) => return operator_id(kind, &hb.operator),
             Command::TakeControl(id) => return operator_id(kind, id),
+            Command::Velocity(v) => {
+                return VelocityField::ALL.into_iter().try_for_each(|field| {
+                    check_range(kind, Some(field), field.of(v), field.range())
+                })
+            }
             Command::Gait(_) | Command::Mode(_) => return Ok(()),
         };
-        let Some(r) = range_of(kind) else {
-            return Ok(());
-        };
-        if !value.is_finite() {
-            Err(CommandError::NotFinite { kind, value })
-        } else if !r.contains(&value) {
-            Err(CommandError::OutOfRange {
-                kind,
-                value,
-                min: *r.start(),
-                max: *r.end(),
-            })
-        } else {
-            Ok(())
+        match range_of(kind) {
+            Some(r) => check_range(kind, None, value, r),
+            None => Ok(()),
         }
     }
 
@@ -237,6 +264,7 @@ impl Command {
                 Command::Mode(m) => postcard::to_allocvec(m),
                 Command::Heartbeat(hb) => postcard::to_allocvec(hb),
                 Command::TakeControl(id) => postcard::to_allocvec(id),
+                Command::Velocity(v) => postcard::to_allocvec(v),
                 Command::Frequency(v)
                 | Command::Amplitude(v)
                 | Command::Turn(v)
@@ -248,6 +276,7 @@ impl Command {
                 Command::Mode(m) => serde_json::to_vec(m),
                 Command::Heartbeat(hb) => serde_json::to_vec(hb),
                 Command::TakeControl(id) => serde_json::to_vec(id),
+                Command::Velocity(v) => serde_json::to_vec(v),
                 Command::Frequency(v)
                 | Command::Amplitude(v)
                 | Command::Turn(v)
@@ -258,6 +287,28 @@ impl Command {
                 error: e.to_string(),
             }),
         }
+    }
+}
+
+/// NaN and infinity first, then the inclusive range.
+fn check_range(
+    kind: CommandKind,
+    field: Option<VelocityField>,
+    value: f64,
+    r: RangeInclusive<f64>,
+) -> Result<(), CommandError> {
+    if !value.is_finite() {
+        Err(CommandError::NotFinite { kind, field, value })
+    } else if !r.contains(&value) {
+        Err(CommandError::OutOfRange {
+            kind,
+            field,
+            value,
+            min: *r.start(),
+            max: *r.end(),
+        })
+    } else {
+        Ok(())
     }
 }
 
@@ -372,6 +423,9 @@ fn from_postcard(kind: CommandKind, payload: &[u8]) -> Result<Command, CommandEr
         CommandKind::Mode => Command::Mode(Mode::ALL[index("mode")?]),
         CommandKind::Heartbeat => Command::Heartbeat(pc(kind, payload)?),
         CommandKind::TakeControl => Command::TakeControl(pc::<String>(kind, payload)?),
+        CommandKind::Velocity => {
+            Command::Velocity(pc::<VelocityCommand>(kind, payload)?.without_negative_zero())
+        }
         _ => number(kind, pc(kind, payload)?),
     })
 }
@@ -386,6 +440,18 @@ fn heartbeat_from_json(payload: &[u8]) -> Result<Heartbeat, serde_json::Error> {
         ));
     }
     serde_json::from_value(value)
+}
+
+/// Only the documented object form, for the same reason as heartbeats; both keys are required
+/// and unknown keys refused (`deny_unknown_fields`).
+fn velocity_from_json(payload: &[u8]) -> Result<VelocityCommand, serde_json::Error> {
+    let value: serde_json::Value = serde_json::from_slice(payload)?;
+    if !value.is_object() {
+        return Err(serde::de::Error::custom(
+            r#"a velocity is a JSON object {"forward_m_s": <number>, "yaw_rate_rad_s": <number>}"#,
+        ));
+    }
+    serde_json::from_value::<VelocityCommand>(value).map(VelocityCommand::without_negative_zero)
 }
 
 /// A numeric setpoint command; `-0` becomes `0` so that it is never echoed as `-0.0`.
@@ -428,6 +494,9 @@ fn from_json(kind: CommandKind, payload: &[u8], bare: bool) -> Result<Command, C
             Command::Heartbeat(heartbeat_from_json(payload).map_err(|e| fail(&e))?)
         }
         CommandKind::TakeControl => Command::TakeControl(name()?),
+        CommandKind::Velocity => {
+            Command::Velocity(velocity_from_json(payload).map_err(|e| fail(&e))?)
+        }
         _ => {
             let v = match (serde_json::from_slice::<f64>(payload), word) {
                 (Ok(v), _) => v,

@@ -30,10 +30,12 @@ pub enum CommandKind {
     Heartbeat,
     /// `cmd/take-control`: the operator id that takes control authority.
     TakeControl,
+    /// `cmd/velocity`: a forward speed and yaw rate to track (velocity drive mode).
+    Velocity,
 }
 
 impl CommandKind {
-    pub const ALL: [CommandKind; 8] = [
+    pub const ALL: [CommandKind; 9] = [
         CommandKind::Gait,
         CommandKind::Frequency,
         CommandKind::Amplitude,
@@ -42,6 +44,7 @@ impl CommandKind {
         CommandKind::Mode,
         CommandKind::Heartbeat,
         CommandKind::TakeControl,
+        CommandKind::Velocity,
     ];
 
     /// Last key segment, e.g. `"frequency"`.
@@ -55,6 +58,7 @@ impl CommandKind {
             CommandKind::Mode => "mode",
             CommandKind::Heartbeat => "heartbeat",
             CommandKind::TakeControl => "take-control",
+            CommandKind::Velocity => "velocity",
         }
     }
 
@@ -369,7 +373,7 @@ pub enum KeyError {
     BadId { key: String, error: IdError },
     #[error(
         "key {key:?} is not a Stoch v1 key; after stoch/<id>/ expected cmd/<gait|frequency|\
-         amplitude|turn|height|mode|heartbeat|take-control>, telemetry/<joints|cpg|imu|limits|loop|body|odometry>, status, \
+         amplitude|turn|height|mode|heartbeat|take-control|velocity>, telemetry/<joints|cpg|imu|limits|loop|body|odometry>, status, \
          events, info, alive or operators/<op-id>, optionally under json/"
     )]
     Unknown { key: String },

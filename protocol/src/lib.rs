@@ -4,7 +4,7 @@
 //! `zenoh` feature adds [`zenoh_qos`], the QoS table in zenoh's types). It has:
 //!
 //! - [`keys`]: key-expression builders ([`Keys`]), a parser ([`parse_key`]) and id validation;
-//! - message types: [`Command`] and [`Heartbeat`]; the per-tick, allocation-free telemetry frames
+//! - message types: [`Command`], [`Heartbeat`] and [`VelocityCommand`]; the per-tick, allocation-free telemetry frames
 //!   [`JointsFrame`], [`CpgFrame`], [`ImuFrame`], [`LimitsFrame`], [`LoopHealth`]; and
 //!   [`Status`], [`Event`], [`Info`];
 //! - codecs: postcard (primary) and JSON, chosen by the Zenoh encoding string
@@ -49,6 +49,7 @@ pub mod schema;
 pub mod setpoint;
 pub mod status;
 pub mod telemetry;
+pub mod velocity;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_qos;
 
@@ -89,6 +90,7 @@ pub use telemetry::{
     BodyFrame, CpgFrame, ImuFrame, Joint, JointSample, JointsFrame, Leg, LimitsFrame, LoopHealth,
     OdometryFrame,
 };
+pub use velocity::{DriveMode, VelocityCommand, VelocityField};
 
 /// The protocol reference, `protocol/PROTOCOL.md` (its Rust example is a doctest).
 #[doc = include_str!("../PROTOCOL.md")]

@@ -74,6 +74,7 @@ schema_table! {
     Schema::Command(CommandKind::Mode) => "cmd/mode",
     Schema::Command(CommandKind::Heartbeat) => "cmd/heartbeat",
     Schema::Command(CommandKind::TakeControl) => "cmd/take-control",
+    Schema::Command(CommandKind::Velocity) => "cmd/velocity",
     Schema::Telemetry(TelemetryKind::Joints) => "telemetry/joints",
     Schema::Telemetry(TelemetryKind::Cpg) => "telemetry/cpg",
     Schema::Telemetry(TelemetryKind::Imu) => "telemetry/imu",
@@ -87,7 +88,7 @@ schema_table! {
 }
 
 impl Schema {
-    /// All 18 schemas: 8 commands, 7 telemetry, status, events, info.
+    /// All 19 schemas: 9 commands, 7 telemetry, status, events, info.
     pub fn all() -> impl Iterator<Item = Schema> {
         let commands = CommandKind::ALL.into_iter().map(Schema::Command);
         let telemetry = TelemetryKind::ALL.into_iter().map(Schema::Telemetry);

@@ -170,6 +170,10 @@ pub mod range {
     pub const AMPLITUDE: RangeInclusive<f64> = -1.0..=1.0;
     pub const TURN: RangeInclusive<f64> = -1.0..=1.0;
     pub const HEIGHT_M: RangeInclusive<f64> = 0.16..=0.22;
+    /// `cmd/velocity`'s `forward_m_s`, m/s; negative walks backwards.
+    pub const VELOCITY_FORWARD_M_S: RangeInclusive<f64> = -0.6..=0.6;
+    /// `cmd/velocity`'s `yaw_rate_rad_s`, rad/s; positive turns left.
+    pub const VELOCITY_YAW_RATE_RAD_S: RangeInclusive<f64> = -1.0..=1.0;
 }
 
 /// The walking setpoints in force: what the control core follows each tick.
@@ -227,12 +231,14 @@ impl Setpoints {
             CommandKind::Mode => "mode",
             CommandKind::Heartbeat => "heartbeat",
             CommandKind::TakeControl => "take_control",
+            CommandKind::Velocity => "velocity",
         }
     }
 
     /// Applies a setpoint command (gait, frequency, amplitude, turn, height) and returns `true`;
     /// returns `false` and changes nothing for `mode`, `heartbeat` and `take-control`, which are
-    /// not setpoints.
+    /// not setpoints, and for `velocity`, which sets none of these fields (the robot derives
+    /// frequency, amplitude and turn from it while in velocity drive mode).
     /// The caller validates first ([`crate::decode_command`] already has).
     pub fn apply(&mut self, command: &crate::Command) -> bool {
         use crate::Command;
@@ -242,7 +248,10 @@ impl Setpoints {
             Command::Amplitude(v) => self.amplitude = v,
             Command::Turn(v) => self.turn = v,
             Command::Height(v) => self.height_m = v,
-            Command::Mode(_) | Command::Heartbeat(_) | Command::TakeControl(_) => return false,
+            Command::Mode(_)
+            | Command::Heartbeat(_)
+            | Command::TakeControl(_)
+            | Command::Velocity(_) => return false,
         }
         true
     }

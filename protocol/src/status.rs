@@ -5,6 +5,7 @@ use std::fmt;
 
 use crate::setpoint::{Gait, Mode, Setpoints};
 use crate::telemetry::Joint;
+use crate::velocity::{DriveMode, VelocityCommand};
 
 pub use crate::event::{
     ControlCause, Event, EventDetail, EventKind, ModeCause, OperatorChange, RejectReason,
@@ -193,7 +194,8 @@ pub struct OperatorState {
 
 /// `status`, on change and 1 Hz.
 ///
-/// Postcard: fields in this order; the last five were appended in a later v1 revision.
+/// Postcard: fields in this order; `controlled_by` to `dropped_events` were appended in a
+/// second v1 revision, `drive_mode` and `velocity` in a third.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Status {
     pub tick: u64,
@@ -233,6 +235,13 @@ pub struct Status {
     /// than its event ring could take; their effects happened, only the report is missing.
     #[serde(default)]
     pub dropped_events: u64,
+    /// How the robot chooses frequency, amplitude and turn: from the explicit setpoints, or to
+    /// track [`Status::velocity`]. Absent from older JSON, which reads as `setpoints`.
+    #[serde(default)]
+    pub drive_mode: DriveMode,
+    /// The `cmd/velocity` in force while [`Status::drive_mode`] is `velocity`; `None` otherwise.
+    #[serde(default)]
+    pub velocity: Option<VelocityCommand>,
 }
 
 impl Status {

@@ -50,6 +50,7 @@ fn every_range_limit_both_sides_both_encodings() {
         ] {
             let want = CommandError::OutOfRange {
                 kind,
+                field: None,
                 value: bad,
                 min: lo,
                 max: hi,
@@ -75,6 +76,8 @@ fn ranges_are_those_of_section_3() {
     assert_eq!(range::AMPLITUDE, -1.0..=1.0);
     assert_eq!(range::TURN, -1.0..=1.0);
     assert_eq!(range::HEIGHT_M, 0.16..=0.22);
+    assert_eq!(range::VELOCITY_FORWARD_M_S, -0.6..=0.6);
+    assert_eq!(range::VELOCITY_YAW_RATE_RAD_S, -1.0..=1.0);
 }
 
 #[test]
@@ -140,7 +143,7 @@ fn integers_are_numbers() {
 
 #[test]
 fn the_json_shapes_of_section_3() {
-    let cases: [(CommandKind, &str, Command); 8] = [
+    let cases: [(CommandKind, &str, Command); 9] = [
         (CommandKind::Gait, r#""trot""#, Command::Gait(Gait::Trot)),
         (CommandKind::Frequency, "2.0", Command::Frequency(2.0)),
         (CommandKind::Amplitude, "0.8", Command::Amplitude(0.8)),
@@ -159,6 +162,14 @@ fn the_json_shapes_of_section_3() {
             CommandKind::TakeControl,
             r#""laptop""#,
             Command::TakeControl("laptop".into()),
+        ),
+        (
+            CommandKind::Velocity,
+            r#"{"forward_m_s": 0.3, "yaw_rate_rad_s": 0.0}"#,
+            Command::Velocity(VelocityCommand {
+                forward_m_s: 0.3,
+                yaw_rate_rad_s: 0.0,
+            }),
         ),
     ];
     for (kind, text, want) in cases {

@@ -20,7 +20,7 @@ fn examples() -> Vec<(&'static str, &'static str)> {
 #[test]
 fn every_json_example_decodes() {
     let found = examples();
-    assert_eq!(found.len(), 11);
+    assert_eq!(found.len(), 12);
     for (key, json) in &found {
         let m = decode(key, Some("application/json"), json.as_bytes())
             .unwrap_or_else(|e| panic!("{key}: {e}"));
@@ -41,12 +41,20 @@ fn every_json_example_decodes() {
 
 #[test]
 fn the_error_sentences_quoted_in_the_reference_are_current() {
-    let cases: [(CommandKind, &[u8]); 5] = [
+    let cases: [(CommandKind, &[u8]); 7] = [
         (CommandKind::Frequency, b"5.0"),
         (CommandKind::Height, b"0.3"),
         (CommandKind::Gait, b"\"jog\""),
         (CommandKind::Heartbeat, br#"{"operator":"Laptop","seq":1}"#),
         (CommandKind::Frequency, b"abc"),
+        (
+            CommandKind::Velocity,
+            br#"{"forward_m_s": 0.9, "yaw_rate_rad_s": 0.0}"#,
+        ),
+        (
+            CommandKind::Velocity,
+            br#"{"forward_m_s": 0.0, "yaw_rate_rad_s": -1.5}"#,
+        ),
     ];
     for (kind, payload) in cases {
         let err = decode_command(kind, Some("application/json"), payload).unwrap_err();

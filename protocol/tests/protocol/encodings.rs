@@ -16,7 +16,7 @@ fn encoding_strings_name_codec_version_and_schema() {
         assert_eq!(s.json_encoding(), format!("application/json;{}", s.name()));
         assert_eq!(s.encoding(Format::Json), s.json_encoding());
     }
-    assert_eq!(Schema::all().count(), 18);
+    assert_eq!(Schema::all().count(), 19);
     assert_eq!(
         JointsFrame::encoding(Format::Postcard),
         "application/x-postcard;stoch/v1/telemetry/joints"

@@ -153,6 +153,11 @@ pub fn status() -> Status {
             holds_control: true,
         }],
         dropped_events: 4,
+        drive_mode: DriveMode::Velocity,
+        velocity: Some(VelocityCommand {
+            forward_m_s: 0.25,
+            yaw_rate_rad_s: -0.125,
+        }),
     }
 }
 

@@ -135,6 +135,7 @@ fn allocation_is_bounded_by_the_payload_even_when_lengths_are_honest() {
     status.extend([0, 0]); // no holder, applied gait
     status.extend([0u8; 32]); // applied frequency, amplitude, turn, height
     status.extend([0, 0]); // no operators, no dropped events
+    status.extend([0, 0]); // setpoints drive mode, no velocity
     assert!(status.len() <= MAX_PAYLOAD_BYTES);
     let (r, largest) =
         largest_allocation(|| Status::decode(Some("application/x-postcard"), &status));

@@ -19,6 +19,7 @@ fn builders_give_the_keys_of_section_3() {
             "stoch/stoch/cmd/mode",
             "stoch/stoch/cmd/heartbeat",
             "stoch/stoch/cmd/take-control",
+            "stoch/stoch/cmd/velocity",
         ]
     );
     let tel: Vec<String> = TelemetryKind::ALL.iter().map(|t| k.telemetry(*t)).collect();

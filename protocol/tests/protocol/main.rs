@@ -10,6 +10,7 @@ mod hostile;
 mod keys;
 mod roundtrip;
 mod strategies;
+mod velocity;
 
 #[global_allocator]
 static METER: alloc_meter::Meter = alloc_meter::Meter;

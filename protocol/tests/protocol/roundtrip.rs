@@ -88,7 +88,13 @@ proptest! {
         let changed = sp.apply(&cmd);
         prop_assert_eq!(
             changed,
-            !matches!(cmd, Command::Mode(_) | Command::Heartbeat(_) | Command::TakeControl(_))
+            !matches!(
+                cmd,
+                Command::Mode(_)
+                    | Command::Heartbeat(_)
+                    | Command::TakeControl(_)
+                    | Command::Velocity(_)
+            )
         );
         prop_assert!(sp.validate().is_ok());
     }

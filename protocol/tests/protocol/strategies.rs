@@ -223,13 +223,15 @@ pub fn status() -> impl Strategy<Value = Status> {
         setpoints(),
         prop::collection::vec(operator_state(), 0..4),
         any::<u64>(),
+        drive_mode(),
+        prop::option::of(velocity()),
     );
     (head, sp, tail, appended).prop_map(
         |(
             (tick, stamp_ns, mode, estop),
             (g, fr, a, t, h),
             (faults, wd, op, rej, acc),
-            (controlled_by, applied, operators, dropped_events),
+            (controlled_by, applied, operators, dropped_events, drive_mode, velocity),
         )| Status {
             tick,
             stamp_ns,
@@ -249,8 +251,22 @@ pub fn status() -> impl Strategy<Value = Status> {
             applied,
             operators,
             dropped_events,
+            drive_mode,
+            velocity,
         },
     )
+}
+
+fn drive_mode() -> impl Strategy<Value = DriveMode> {
+    prop::sample::select(DriveMode::ALL.to_vec())
+}
+
+/// Any finite pair, in range or not (status echoes what the robot holds).
+fn velocity() -> impl Strategy<Value = VelocityCommand> {
+    (f(), f()).prop_map(|(forward_m_s, yaw_rate_rad_s)| VelocityCommand {
+        forward_m_s,
+        yaw_rate_rad_s,
+    })
 }
 
 fn setpoints() -> impl Strategy<Value = Setpoints> {
@@ -415,6 +431,12 @@ pub fn valid_command() -> impl Strategy<Value = Command> {
         (id(), any::<u64>())
             .prop_map(|(operator, seq)| Command::Heartbeat(Heartbeat { operator, seq })),
         id().prop_map(Command::TakeControl),
+        (-0.6f64..=0.6, -1.0f64..=1.0).prop_map(|(forward_m_s, yaw_rate_rad_s)| {
+            Command::Velocity(VelocityCommand {
+                forward_m_s,
+                yaw_rate_rad_s,
+            })
+        }),
     ]
 }
 
