@@ -4,30 +4,33 @@
 //!
 //! Per leg, with `s` = +1 for a left leg and −1 for a right one, `f` = +1 for a front leg and −1
 //! for a hind one, `W` and `L` the lateral and longitudinal hip spacing, roll positive left side
-//! up and pitch positive nose down (`stoch_hardware::ImuReading`):
+//! up and pitch positive nose down (`stoch_hardware::ImuReading`), the hip's drop below the
+//! trunk's centre from each axis and its rate are
 //!
 //! ```text
 //! drop_roll  = −s (W/2) sin(roll),   rate_roll  = −s (W/2) roll_rate     m and m/s
 //! drop_pitch = +f (L/2) sin(pitch),  rate_pitch = +f (L/2) pitch_rate
-//! Δy = −(k_p,roll drop_roll + k_r,roll rate_roll + k_p,pitch drop_pitch + k_r,pitch rate_pitch),
-//!      clamped to ±a_X c_max
 //! ```
 //!
-//! `drop` is how far this hip sits below the trunk's centre, so the low side's legs extend (Δy
-//! negative moves the foot down). Roll and pitch have their own gains: the trot's pitching at
-//! twice the stride frequency is made worse by pitch-rate damping that steadies the roll.
+//! and the leg-length correction the law asks for (positive: the leg extends) is, per axis,
+//! `k_p drop + k_d rate + k_i ∫drop dt`, summed over the two axes and clamped to ±c_max.
 //!
-//! Δ is a velocity: the foot filter integrates it with its leak a_X, so a steady Δy moves the
-//! foot by Δy/a_X (foot_filter.rs: the Δ term's weight per tick is (1 − e^(−a_X dt))/a_X, and
-//! summed over the ticks that is 1/a_X). The steady correction is therefore −(k_p/a_X)·drop, and
-//! the clamp on Δy bounds it by c_max; the foot filter's response to a bounded input is a
-//! weighted average of it, so the correction never exceeds c_max on the way either. On a slope
-//! the residual tilt is the open-loop tilt divided by 1 + k_p/a_X.
+//! Δ reaches the correction in one tick. The foot filter integrates Δ with its leak a_X
+//! (foot_filter.rs): the part of the foot's offset from its path that Δ made, o, evolves as
+//! o ← o·e^(−a_X dt) + Δ (1 − e^(−a_X dt))/a_X. Driving Δ with the correction directly (the
+//! first version of this law) made the correction lag the tilt by about 1/a_X = 0.1 s: at the
+//! trot's 4 Hz pitching that is 68° of phase, and rate damping turned into excitation. So the
+//! law solves that update for Δ: Δy = (−c − o·e^(−a_X dt)) a_X/(1 − e^(−a_X dt)), with o the
+//! filter's own record of its offset (`FootFilter::feedback_offset`), and the filtered foot sits
+//! exactly c from its path after the tick. Bounded c gives bounded Δ.
 //!
-//! The law is stateless: the foot filter, whose state the flight recorder keeps, is its only
-//! memory, so a replay from any keyframe reproduces it. An invalid or non-finite IMU reading
-//! gives Δ = 0 and the correction decays with the filter's time constant 1/a_X. Reach, joint
-//! box and servo speed are applied after the filter, so they keep the last word.
+//! A proportional term acting in one tick loops back through the trunk at once: with the trunk
+//! following the legs, tilt_{n+1} = slope − k_p tilt_n, which oscillates for k_p ≥ 1. The
+//! slope's steady tilt is left to the integral (its state, `AttitudeMemory`, lives in the
+//! controller's state so the flight recorder's keyframes carry it and replay stays exact; the
+//! integral is held within the bound, so it cannot wind up past c_max). An invalid or
+//! non-finite IMU reading asks for no correction and holds the integral. Reach, joint box and
+//! servo speed are applied after the filter, so they keep the last word.
 
 use super::config::AttitudeConfig;
 use super::geometry::{FootPosition, LEG_COUNT};
@@ -38,13 +41,15 @@ use super::params::ControlParams;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeGains {
     pub enabled: bool,
-    /// k_p: Δ per metre of hip drop, roll and pitch, 1/s.
-    pub drop_gain_per_s: [f64; 2],
-    /// k_r: Δ per m/s of hip drop rate, roll and pitch (dimensionless).
-    pub rate_gain: [f64; 2],
+    /// k_p: correction per metre of hip drop, roll and pitch (dimensionless).
+    pub drop_gain: [f64; 2],
+    /// k_d: correction per m/s of hip drop rate, roll and pitch, s.
+    pub rate_gain_s: [f64; 2],
+    /// k_i: correction per metre-second of integrated hip drop, roll and pitch, 1/s.
+    pub integral_gain_per_s: [f64; 2],
     /// c_max: the largest leg-length change the law may ask for, m.
     pub max_correction_m: f64,
-    /// a_X of the foot filter, 1/s: Δy is bounded by a_X c_max.
+    /// a_X of the foot filter, 1/s.
     pub foot_filter_gain_per_s: f64,
     /// Hip spacing front to hind and left to right, m.
     pub hip_spacing_m: [f64; 2],
@@ -64,29 +69,49 @@ pub struct AttitudeSample {
     pub valid: bool,
 }
 
+/// The law's memory: ∫ sin(roll) dt and ∫ sin(pitch) dt, s. Kept in the controller's state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AttitudeMemory {
+    pub tilt_integral_s: [f64; 2],
+}
+
+/// One tick of the law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AttitudeStep {
+    /// Δ per leg for the foot filter, m/s.
+    pub delta: [FootPosition; LEG_COUNT],
+    /// The leg-length correction asked for per leg, m (positive: the leg extends).
+    pub correction_m: [f64; LEG_COUNT],
+    /// The memory after this tick.
+    pub memory: AttitudeMemory,
+}
+
 impl AttitudeGains {
     /// The law of `params` (its `[control.attitude]` and a_X) on a trunk with this hip spacing.
     pub fn new(params: &ControlParams, hip_spacing_m: [f64; 2]) -> Self {
         let c: AttitudeConfig = params.attitude;
         AttitudeGains {
             enabled: c.enabled,
-            drop_gain_per_s: [c.roll_gain_per_s, c.pitch_gain_per_s],
-            rate_gain: [c.roll_rate_gain, c.pitch_rate_gain],
+            drop_gain: [c.roll_gain, c.pitch_gain],
+            rate_gain_s: [c.roll_rate_gain_s, c.pitch_rate_gain_s],
+            integral_gain_per_s: [c.roll_integral_gain_per_s, c.pitch_integral_gain_per_s],
             max_correction_m: c.max_correction_m,
             foot_filter_gain_per_s: params.foot_filter_gain_per_s,
             hip_spacing_m,
         }
     }
 
+    /// Each leg's lever arms, m: how far its hip drops per unit sin(roll) and sin(pitch).
+    fn levers_m(&self) -> [[f64; 2]; LEG_COUNT] {
+        let (half_l, half_w) = (0.5 * self.hip_spacing_m[0], 0.5 * self.hip_spacing_m[1]);
+        std::array::from_fn(|leg| [-SIDE[leg] * half_w, END[leg] * half_l])
+    }
+
     /// How far each hip sits below the trunk's centre because of the roll and of the pitch
     /// (m), and the rates of those (m/s): `[drop_roll, drop_pitch, rate_roll, rate_pitch]`.
     pub fn hip_drop(&self, s: &AttitudeSample) -> [[f64; 4]; LEG_COUNT] {
-        let half_w = 0.5 * self.hip_spacing_m[1];
-        let half_l = 0.5 * self.hip_spacing_m[0];
         let (sin_roll, sin_pitch) = (libm::sin(s.roll_rad), libm::sin(s.pitch_rad));
-        std::array::from_fn(|leg| {
-            let lateral = -SIDE[leg] * half_w;
-            let longitudinal = END[leg] * half_l;
+        self.levers_m().map(|[lateral, longitudinal]| {
             [
                 lateral * sin_roll,
                 longitudinal * sin_pitch,
@@ -96,8 +121,69 @@ impl AttitudeGains {
         })
     }
 
-    /// Δ per leg, m/s: zero when disabled or the sample is invalid or not finite.
-    pub fn feedback(&self, s: &AttitudeSample) -> [FootPosition; LEG_COUNT] {
+    /// The correction per leg (m, positive extends) for this sample and integral, clamped.
+    pub fn correction_m(&self, s: &AttitudeSample, memory: &AttitudeMemory) -> [f64; LEG_COUNT] {
+        let [kp_roll, kp_pitch] = self.drop_gain;
+        let [kd_roll, kd_pitch] = self.rate_gain_s;
+        let [ki_roll, ki_pitch] = self.integral_gain_per_s;
+        let [int_roll, int_pitch] = memory.tilt_integral_s;
+        let c_max = self.max_correction_m;
+        let levers = self.levers_m();
+        let drops = self.hip_drop(s);
+        std::array::from_fn(|leg| {
+            let [roll, pitch, roll_rate, pitch_rate] = drops[leg];
+            let [lateral, longitudinal] = levers[leg];
+            let c = kp_roll * roll
+                + kp_pitch * pitch
+                + kd_roll * roll_rate
+                + kd_pitch * pitch_rate
+                + ki_roll * lateral * int_roll
+                + ki_pitch * longitudinal * int_pitch;
+            c.clamp(-c_max, c_max)
+        })
+    }
+
+    /// The integral after `dt_s` more of this sample, each axis held where its term alone would
+    /// ask for more than c_max at the farthest hip (no wind-up).
+    fn integrate(&self, s: &AttitudeSample, memory: &AttitudeMemory, dt_s: f64) -> AttitudeMemory {
+        let sines = [libm::sin(s.roll_rad), libm::sin(s.pitch_rad)];
+        let arms = [0.5 * self.hip_spacing_m[1], 0.5 * self.hip_spacing_m[0]];
+        AttitudeMemory {
+            tilt_integral_s: std::array::from_fn(|axis| {
+                let k = self.integral_gain_per_s[axis] * arms[axis];
+                if k <= 0.0 {
+                    return 0.0;
+                }
+                let limit = self.max_correction_m / k;
+                (memory.tilt_integral_s[axis] + sines[axis] * dt_s).clamp(-limit, limit)
+            }),
+        }
+    }
+
+    /// One tick: the correction for this sample, and the Δ that puts each filtered foot exactly
+    /// that far from its path after a controller step of `dt_s` (clamped as the controller
+    /// clamps it). `offset` is each foot filter's Δ-made offset now
+    /// (`Controller::foot_feedback_offsets`). Disabled, Δ is zero and the memory is reset: the
+    /// gait runs open loop exactly. With an invalid or non-finite sample Δ is zero too, so the
+    /// correction decays with the filter's time constant 1/a_X, and the integral is held.
+    pub fn step(
+        &self,
+        s: &AttitudeSample,
+        offset: &[FootPosition; LEG_COUNT],
+        memory: &AttitudeMemory,
+        dt_s: f64,
+    ) -> AttitudeStep {
+        if !self.enabled {
+            return AttitudeStep::default();
+        }
+        let dt_s = if dt_s.is_finite() {
+            dt_s.clamp(0.0, super::controller::MAX_DT_S)
+        } else {
+            0.0
+        };
+        let a = self.foot_filter_gain_per_s;
+        let decay = libm::exp(-a * dt_s);
+        let weight = (1.0 - decay) / a;
         let finite = [
             s.roll_rad,
             s.pitch_rad,
@@ -106,24 +192,23 @@ impl AttitudeGains {
         ]
         .iter()
         .all(|v| v.is_finite());
-        if !(self.enabled && s.valid && finite) {
-            return [FootPosition::default(); LEG_COUNT];
+        // A zero-length tick cannot move the filter (Δ would be unbounded): Δ = 0 then too.
+        if !(s.valid && finite) || weight <= 1e-12 {
+            return AttitudeStep {
+                delta: [FootPosition::default(); LEG_COUNT],
+                correction_m: offset.map(|o| -o.y_m * decay),
+                memory: *memory,
+            };
         }
-        let bound = self.foot_filter_gain_per_s * self.max_correction_m;
-        let [kp_roll, kp_pitch] = self.drop_gain_per_s;
-        let [kr_roll, kr_pitch] = self.rate_gain;
-        self.hip_drop(s)
-            .map(|[roll, pitch, roll_rate, pitch_rate]| {
-                let dy = -(kp_roll * roll
-                    + kp_pitch * pitch
-                    + kr_roll * roll_rate
-                    + kr_pitch * pitch_rate);
-                FootPosition::new(0.0, dy.clamp(-bound, bound))
-            })
-    }
-
-    /// The steady leg-length change Δ asks for, m per leg (positive: the leg extends).
-    pub fn steady_extension_m(&self, delta: &[FootPosition; LEG_COUNT]) -> [f64; LEG_COUNT] {
-        delta.map(|d| -d.y_m / self.foot_filter_gain_per_s)
+        let memory = self.integrate(s, memory, dt_s);
+        let correction_m = self.correction_m(s, &memory);
+        let delta = std::array::from_fn(|leg| {
+            FootPosition::new(0.0, (-correction_m[leg] - offset[leg].y_m * decay) / weight)
+        });
+        AttitudeStep {
+            delta,
+            correction_m,
+            memory,
+        }
     }
 }

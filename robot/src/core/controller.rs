@@ -6,6 +6,7 @@
 //! the servo map. The same setpoint sequence always gives bit-identical outputs, and nothing
 //! here allocates after [`Controller::new`].
 
+use super::attitude::AttitudeMemory;
 use super::config::{ConfigError, ControlConfig};
 use super::cpg::{Cpg, CpgDecays};
 use super::foot_filter::FootFilter;
@@ -52,6 +53,7 @@ pub struct ControllerState {
     feet: [FootFilter; LEG_COUNT],
     commanded: [LegJoints; LEG_COUNT],
     feedback: [FootPosition; LEG_COUNT],
+    attitude: AttitudeMemory,
     decays: Decays,
     out: TickOutput,
 }
@@ -67,6 +69,9 @@ pub struct Controller {
     commanded: [LegJoints; LEG_COUNT],
     /// Δ of the foot filter per leg, m/s: the hook for sensory feedback (zero by default).
     feedback: [FootPosition; LEG_COUNT],
+    /// The attitude feedback's integral: here so that keyframes carry it and a restart of the
+    /// walk clears it with the feet's offsets.
+    attitude: AttitudeMemory,
     decays: Decays,
     out: TickOutput,
 }
@@ -84,6 +89,7 @@ impl Controller {
             feet: stand.map(|j| FootFilter::new(params.kinematics.forward(j))),
             commanded: stand,
             feedback: [FootPosition::default(); LEG_COUNT],
+            attitude: AttitudeMemory::default(),
             decays,
             out: TickOutput::default(),
             params,
@@ -110,6 +116,7 @@ impl Controller {
             feet: self.feet,
             commanded: self.commanded,
             feedback: self.feedback,
+            attitude: self.attitude,
             decays: self.decays,
             out: self.out,
         }
@@ -123,6 +130,7 @@ impl Controller {
         self.feet = state.feet;
         self.commanded = state.commanded;
         self.feedback = state.feedback;
+        self.attitude = state.attitude;
         self.decays = state.decays;
         self.out = state.out;
     }
@@ -182,6 +190,20 @@ impl Controller {
                 FootPosition::default()
             }
         });
+    }
+
+    /// Each foot filter's offset from its path made by Δ, m (what feedback has moved the feet).
+    pub fn foot_feedback_offsets(&self) -> [FootPosition; LEG_COUNT] {
+        self.feet.map(|f| f.feedback_offset())
+    }
+
+    /// The attitude feedback's memory (kept here, set by the loop's attitude tap).
+    pub fn attitude_memory(&self) -> AttitudeMemory {
+        self.attitude
+    }
+
+    pub fn set_attitude_memory(&mut self, memory: AttitudeMemory) {
+        self.attitude = memory;
     }
 
     /// Advances one tick of `dt_s` following `requested` and returns the tick's output.
@@ -255,6 +277,7 @@ impl Controller {
     }
 
     fn restart_output(&mut self) {
+        self.attitude = AttitudeMemory::default();
         self.out.tick = 0;
         self.out.time_s = 0.0;
     }

@@ -12,11 +12,22 @@ use super::geometry::FootPosition;
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FootFilter {
     position: FootPosition,
+    /// The part of the foot's offset from its path that Δ made: it follows the same update,
+    /// o ← o·exp(−a_X dt) + Δ(1 − exp(−a_X dt))/a_X, so feedback can aim the offset itself.
+    feedback_offset: FootPosition,
 }
 
 impl FootFilter {
     pub fn new(position: FootPosition) -> Self {
-        FootFilter { position }
+        FootFilter {
+            position,
+            feedback_offset: FootPosition::default(),
+        }
+    }
+
+    /// How far Δ has moved the foot from where it would be without it, m.
+    pub fn feedback_offset(&self) -> FootPosition {
+        self.feedback_offset
     }
 
     pub fn position(&self) -> FootPosition {
@@ -40,6 +51,10 @@ impl FootFilter {
         self.position = FootPosition {
             x_m: target_new.x_m + error_x * decay + delta.x_m * delta_weight,
             y_m: target_new.y_m + error_y * decay + delta.y_m * delta_weight,
+        };
+        self.feedback_offset = FootPosition {
+            x_m: self.feedback_offset.x_m * decay + delta.x_m * delta_weight,
+            y_m: self.feedback_offset.y_m * decay + delta.y_m * delta_weight,
         };
         self.position
     }

@@ -8,7 +8,7 @@ use crate::core::attitude::AttitudeSample;
 impl ControlLoop {
     /// Sets Δ from this tick's IMU reading, before the controller steps. Disabled, or with an
     /// invalid reading, Δ is zero and the feet return to their path with the filter's lag.
-    pub(super) fn update_attitude(&mut self) {
+    pub(super) fn update_attitude(&mut self, dt_s: f64) {
         let imu = &self.readings.imu;
         let sample = AttitudeSample {
             roll_rad: imu.roll_rad,
@@ -17,7 +17,11 @@ impl ControlLoop {
             pitch_rate_rad_s: imu.gyro_rad_s[1],
             valid: imu.valid,
         };
-        let delta = self.attitude.feedback(&sample);
-        self.controller.set_foot_feedback(delta);
+        let offsets = self.controller.foot_feedback_offsets();
+        let memory = self.controller.attitude_memory();
+        let step = self.attitude.step(&sample, &offsets, &memory, dt_s);
+        self.controller.set_foot_feedback(step.delta);
+        self.controller.set_attitude_memory(step.memory);
+        self.attitude_correction_m = step.correction_m;
     }
 }

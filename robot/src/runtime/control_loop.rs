@@ -157,8 +157,10 @@ pub struct ControlLoop {
     /// observes, so the flight recorder's keyframes leave it out and replay stays exact.
     odometry: Odometry,
     stance_windows: StanceWindows,
-    /// The attitude feedback law (stateless: its only memory is the controller's foot filter).
+    /// The attitude feedback law; its memory is in the controller's state (keyframes carry it).
     attitude: AttitudeGains,
+    /// The leg-length correction the law asked for this tick, m per leg (for telemetry).
+    attitude_correction_m: [f64; LEG_COUNT],
 }
 
 fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
@@ -209,6 +211,7 @@ impl ControlLoop {
             odometry,
             stance_windows,
             attitude,
+            attitude_correction_m: [0.0; LEG_COUNT],
         }
     }
 
@@ -240,7 +243,7 @@ impl ControlLoop {
         let report = self.hardware.read_sensors(timing.dt_s, &mut self.readings);
         self.faults.on_read(&report, &mut |e| events.push(e));
         self.update_odometry(timing.dt_s);
-        self.update_attitude();
+        self.update_attitude(timing.dt_s);
 
         let desired = self.channels.mailbox.latest();
         let mut requests = self.mode_requests.take(&desired.mode_requests);

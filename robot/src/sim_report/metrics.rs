@@ -4,7 +4,9 @@ use super::rig::TickSample;
 use serde::Serialize;
 use stoch_hardware::JOINT_COUNT;
 
-/// Below this hip height the robot has fallen (standing is 0.20 m; a folded robot is ~0.08 m).
+/// Below this hip height above the ground under them the robot has fallen (standing is 0.20 m;
+/// a folded robot is ~0.08 m). Above the ground, not world z, so walking down a slope is not a
+/// fall.
 pub const FALL_HEIGHT_M: f64 = 0.10;
 /// Tilt past this is a fall.
 pub const FALL_TILT_RAD: f64 = std::f64::consts::FRAC_PI_4;
@@ -32,6 +34,8 @@ pub struct Accumulator {
     pitch_sq: f64,
     roll_max: f64,
     pitch_max: f64,
+    tilt_sq: f64,
+    tilt_max: f64,
     height_sum: f64,
     height_min: f64,
     contact_ticks: [usize; 4],
@@ -77,6 +81,12 @@ pub struct RunMetrics {
     pub roll_max_deg: f64,
     pub pitch_rms_deg: f64,
     pub pitch_max_deg: f64,
+    /// The trunk's tilt from vertical (the angle between its up axis and the world's), RMS and
+    /// maximum: unlike roll and pitch, which are about the heading, it does not change when the
+    /// robot turns on a slope.
+    pub tilt_rms_deg: f64,
+    pub tilt_max_deg: f64,
+    /// Hips above the ground under them (world z on the flat floor).
     pub height_mean_m: f64,
     pub height_min_m: f64,
     pub fell: bool,
@@ -162,8 +172,12 @@ impl Accumulator {
         self.pitch_sq += truth.pitch_rad.powi(2);
         self.roll_max = self.roll_max.max(truth.roll_rad.abs());
         self.pitch_max = self.pitch_max.max(truth.pitch_rad.abs());
-        self.height_sum += truth.position_m[2];
-        self.height_min = self.height_min.min(truth.position_m[2]);
+        let tilt = tilt_rad(truth.roll_rad, truth.pitch_rad);
+        self.tilt_sq += tilt * tilt;
+        self.tilt_max = self.tilt_max.max(tilt);
+        let height = truth.position_m[2] - s.ground_m;
+        self.height_sum += height;
+        self.height_min = self.height_min.min(height);
         for leg in 0..4 {
             if truth.contacts[leg] {
                 self.contact_ticks[leg] += 1;
@@ -203,7 +217,7 @@ impl Accumulator {
             return;
         }
         let truth = &s.truth;
-        let reason = if truth.position_m[2] < FALL_HEIGHT_M {
+        let reason = if truth.position_m[2] - s.ground_m < FALL_HEIGHT_M {
             Some("trunk low")
         } else if truth.roll_rad.abs() > FALL_TILT_RAD || truth.pitch_rad.abs() > FALL_TILT_RAD {
             Some("tilt past 45 degrees")
@@ -264,6 +278,8 @@ impl Accumulator {
             roll_max_deg: self.roll_max.to_degrees(),
             pitch_rms_deg: (self.pitch_sq / n).sqrt().to_degrees(),
             pitch_max_deg: self.pitch_max.to_degrees(),
+            tilt_rms_deg: (self.tilt_sq / n).sqrt().to_degrees(),
+            tilt_max_deg: self.tilt_max.to_degrees(),
             height_mean_m: self.height_sum / n,
             height_min_m: self.height_min,
             fell: self.fell_at_s.is_some(),
@@ -282,4 +298,10 @@ impl Accumulator {
             faults: self.faults.clone(),
         }
     }
+}
+
+/// The angle between the trunk's up axis and the world's, from ZYX Euler roll and pitch: the
+/// up axis's world z is cos(roll)·cos(pitch), whatever the yaw.
+pub fn tilt_rad(roll_rad: f64, pitch_rad: f64) -> f64 {
+    (roll_rad.cos() * pitch_rad.cos()).clamp(-1.0, 1.0).acos()
 }

@@ -7,6 +7,7 @@ mod plots;
 pub mod report;
 mod rig;
 pub mod runs;
+pub mod terrain_runs;
 
 pub use metrics::{RunMetrics, TracePoint};
 pub use rig::{SimRun, TickSample};

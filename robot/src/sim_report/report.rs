@@ -17,6 +17,8 @@ struct ReportFile<'a> {
     /// Compute time of one loop tick with the physics plant (20 physics steps of 1 ms), µs,
     /// over every measured tick of every run.
     tick_compute_us: Percentiles,
+    /// The terrain matrix's pairs, feedback over open loop (null without terrain runs).
+    terrain: Option<super::terrain_runs::TerrainSummary>,
     runs: &'a [RunResult],
 }
 
@@ -87,6 +89,7 @@ pub fn run(
         wall_s,
         simulated_s,
         tick_compute_us,
+        terrain: super::terrain_runs::summary(&results),
         runs: &results,
     };
     let json = serde_json::to_string_pretty(&file)?;
@@ -190,6 +193,9 @@ pub fn markdown(results: &[RunResult], wall_s: f64, simulated_s: f64) -> String 
             );
         }
         md.push('\n');
+    }
+    if let Some(summary) = super::terrain_runs::summary(results) {
+        md.push_str(&super::terrain_runs::markdown(&summary));
     }
     let _ = writeln!(
         md,

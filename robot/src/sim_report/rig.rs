@@ -26,6 +26,9 @@ pub struct TickSample {
     /// The joint angles the servos are commanded to (`None`: limp).
     pub commanded_rad: [Option<f64>; JOINT_COUNT],
     pub joint_rad: [f64; JOINT_COUNT],
+    /// Height of the ground under the hips' midpoint, m (0 on the flat floor): the fall test
+    /// measures the hips above it, so walking down a slope is not a fall.
+    pub ground_m: f64,
 }
 
 /// A simulated robot and its loop, advanced one tick at a time.
@@ -39,6 +42,9 @@ pub struct SimRun {
     dt_s: f64,
     last: Option<TickRecord>,
     last_compute_us: f64,
+    /// A plant on the same terrain, only to read the ground's height (the terrain never moves;
+    /// the loop's own plant sits behind the hardware trait). `None` on the flat floor.
+    ground: Option<stoch_physics::PhysicsPlant>,
 }
 
 impl SimRun {
@@ -60,6 +66,9 @@ impl SimRun {
             .map_err(|e| anyhow::anyhow!("{e}"))
             .context("the simulated robot does not start")?;
         let bus = hardware.bus().clone();
+        let flat =
+            config.hardware.sim.physics.terrain.kind == stoch_hardware::config::TerrainKind::Flat;
+        let ground = (!flat).then(|| stoch_physics::PhysicsPlant::new(&config.hardware.sim, legs));
         let controller =
             Controller::new(&config.control).map_err(|e| anyhow::anyhow!("configuration: {e}"))?;
         let desired = DesiredState {
@@ -86,6 +95,7 @@ impl SimRun {
             dt_s: 1.0 / config.rate_hz,
             last: None,
             last_compute_us: 0.0,
+            ground,
         })
     }
 
@@ -150,13 +160,21 @@ impl SimRun {
             return None;
         }
         let world = self.bus.lock();
+        let truth = world.ground_truth().unwrap_or_default();
+        let [x_m, y_m, _] = truth.position_m;
+        let ground_m = self
+            .ground
+            .as_ref()
+            .and_then(|g| g.ground_height_m(x_m, y_m))
+            .unwrap_or(0.0);
         Some(TickSample {
             time_s: self.time_s(),
             record: self.last.unwrap_or_default(),
-            truth: world.ground_truth().unwrap_or_default(),
+            truth,
             joint_speed_rad_s: core::array::from_fn(|j| world.joint_velocity_rad_s(j)),
             commanded_rad: core::array::from_fn(|j| world.commanded_angle_rad(j)),
             joint_rad: world.joint_angles_rad(),
+            ground_m,
         })
     }
 

@@ -3,6 +3,7 @@
 
 use super::metrics::{Accumulator, RunMetrics, TracePoint};
 use super::rig::SimRun;
+use super::terrain_runs::{TerrainCase, PUSH_TIME_S};
 use crate::config::RobotConfig;
 use serde::Serialize;
 use stoch_protocol::{Gait, Setpoints};
@@ -19,6 +20,8 @@ pub enum RunKind {
     Amplitude,
     /// Walking one gait, then switched to another halfway.
     Transition,
+    /// Trot on a terrain or under a push, open loop or with attitude feedback.
+    Terrain,
 }
 
 /// One run's setpoints and timing.
@@ -34,6 +37,8 @@ pub struct RunSpec {
     /// Walking before the measured window starts (the stand-up comes before this).
     pub settle_s: f64,
     pub measure_s: f64,
+    /// For a terrain run: the terrain or push, and whether the attitude feedback is on.
+    pub terrain: Option<(TerrainCase, bool)>,
 }
 
 impl RunSpec {
@@ -44,7 +49,17 @@ impl RunSpec {
             RunKind::Turn => "turn",
             RunKind::Amplitude => "amplitude",
             RunKind::Transition => "transition",
+            RunKind::Terrain => "terrain",
         };
+        if let Some((case, feedback)) = self.terrain {
+            let loop_kind = if feedback { "feedback" } else { "open" };
+            return format!(
+                "{kind} {} {:.1} {} {loop_kind}",
+                self.gait,
+                self.frequency_hz,
+                case.name()
+            );
+        }
         match self.to_gait {
             Some(to) => format!("{kind} {}>{} {:.1}", self.gait, to, self.frequency_hz),
             None => format!("{kind} {} {:.1}", self.gait, self.frequency_hz),
@@ -63,6 +78,9 @@ pub struct RunResult {
     pub turn: f64,
     /// The gait table's touchdown lags after FL, `(−Φ) mod 1`, for the gait measured.
     pub expected_lag_cycles: [f64; 4],
+    /// For a terrain run: its terrain or push, and whether the attitude feedback was on.
+    pub terrain: Option<String>,
+    pub attitude_feedback: Option<bool>,
     #[serde(flatten)]
     pub metrics: RunMetrics,
     #[serde(skip)]
@@ -84,6 +102,7 @@ pub fn plan(quick: bool) -> Vec<RunSpec> {
         turn: 0.0,
         settle_s: 3.0,
         measure_s: 20.0,
+        terrain: None,
     };
     let mut runs = Vec::new();
     let frequencies: &[f64] = if quick {
@@ -133,6 +152,18 @@ pub fn plan(quick: bool) -> Vec<RunSpec> {
             });
         }
     }
+    if !quick {
+        for case in TerrainCase::all() {
+            for feedback in [false, true] {
+                runs.push(RunSpec {
+                    kind: RunKind::Terrain,
+                    measure_s: if case.is_push() { 12.0 } else { 20.0 },
+                    terrain: Some((case, feedback)),
+                    ..base
+                });
+            }
+        }
+    }
     runs
 }
 
@@ -145,6 +176,10 @@ fn total_mass_kg(config: &RobotConfig) -> f64 {
 /// Runs one spec on a fresh robot: stand, walk `settle_s` (switching gait at its end for a
 /// transition), then measure for `measure_s`.
 pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult> {
+    let terrain_config = spec
+        .terrain
+        .map(|(case, feedback)| case.apply(config, feedback));
+    let config = terrain_config.as_ref().unwrap_or(config);
     let mut sim = SimRun::new(config)?;
     let setpoints = Setpoints {
         gait: spec.gait,
@@ -161,6 +196,14 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
     let window_s = start_s + spec.settle_s;
     let mut acc = Accumulator::new(spec.frequency_hz, window_s, total_mass_kg(config));
     let mut compute_us = Vec::new();
+    if spec.terrain.is_some_and(|(case, _)| case.is_push())
+        && !(window_s < PUSH_TIME_S && PUSH_TIME_S < window_s + spec.measure_s)
+    {
+        anyhow::bail!(
+            "{}: the push at {PUSH_TIME_S} s is outside the window ({window_s:.2} s on)",
+            spec.label()
+        );
+    }
     sim.run_for(spec.settle_s, |s| acc.add(s));
     let measured = spec.to_gait.unwrap_or(spec.gait);
     if let Some(to) = spec.to_gait {
@@ -184,6 +227,8 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
         amplitude: spec.amplitude,
         turn: spec.turn,
         expected_lag_cycles: offsets.map(|o| (-o).rem_euclid(1.0)),
+        terrain: spec.terrain.map(|(case, _)| case.name()),
+        attitude_feedback: spec.terrain.map(|(_, feedback)| feedback),
         metrics: acc.finish(),
         trace: std::mem::take(&mut acc.trace),
         compute_us,

@@ -3,7 +3,7 @@
 
 use crate::common::DT_S;
 use stoch_protocol::Setpoints;
-use stoch_robot::core::attitude::{AttitudeGains, AttitudeSample};
+use stoch_robot::core::attitude::{AttitudeGains, AttitudeMemory, AttitudeSample};
 use stoch_robot::core::{ControlConfig, Controller, FootPosition, LEG_COUNT};
 
 const FL: usize = 0;
@@ -11,12 +11,14 @@ const FR: usize = 1;
 const HL: usize = 2;
 const HR: usize = 3;
 const HIP_SPACING_M: [f64; 2] = [0.25, 0.24];
+const NONE: [FootPosition; LEG_COUNT] = [FootPosition { x_m: 0.0, y_m: 0.0 }; LEG_COUNT];
 
 fn gains() -> AttitudeGains {
     AttitudeGains {
         enabled: true,
-        drop_gain_per_s: [30.0, 30.0],
-        rate_gain: [0.5, 0.5],
+        drop_gain: [0.5, 0.4],
+        rate_gain_s: [0.05, 0.02],
+        integral_gain_per_s: [0.0, 0.0],
         max_correction_m: 0.03,
         foot_filter_gain_per_s: 10.0,
         hip_spacing_m: HIP_SPACING_M,
@@ -32,149 +34,219 @@ fn sample(roll_rad: f64, pitch_rad: f64) -> AttitudeSample {
     }
 }
 
-fn dy(delta: &[FootPosition; LEG_COUNT]) -> [f64; LEG_COUNT] {
-    delta.map(|d| d.y_m)
-}
-
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-12
 }
 
+/// The filter's weight of Δ over one 20 ms tick and its decay (a_X = 10/s).
+fn decay_and_weight() -> (f64, f64) {
+    let decay = (-10.0f64 * DT_S).exp();
+    (decay, (1.0 - decay) / 10.0)
+}
+
 #[test]
-fn level_and_still_gives_no_feedback() {
-    assert_eq!(
-        gains().feedback(&sample(0.0, 0.0)),
-        [FootPosition::default(); 4]
-    );
+fn level_and_still_asks_for_nothing() {
+    let step = gains().step(&sample(0.0, 0.0), &NONE, &AttitudeMemory::default(), DT_S);
+    assert_eq!(step.delta, NONE);
+    assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
 
 #[test]
 fn left_side_up_shortens_the_left_legs_and_extends_the_right_ones_by_the_derived_amount() {
     let roll_rad = 2f64.to_radians();
-    let g = gains();
-    let delta = g.feedback(&sample(roll_rad, 0.0));
-    // drop = ∓(W/2) sin(roll); Δy = −k_p drop; the steady extension is −Δy / a_X.
-    let drop_m = 0.12 * roll_rad.sin();
-    let expected = 30.0 * drop_m;
-    let [fl, fr, hl, hr] = dy(&delta);
-    assert!(close(fl, expected) && close(hl, expected), "{delta:?}");
-    assert!(close(fr, -expected) && close(hr, -expected), "{delta:?}");
-    assert!(delta.iter().all(|d| d.x_m == 0.0));
-    let ext = g.steady_extension_m(&delta);
-    assert!(ext[FL] < 0.0 && ext[HL] < 0.0 && ext[FR] > 0.0 && ext[HR] > 0.0);
-    assert!(close(ext[FR], 3.0 * drop_m), "{ext:?}");
+    let step = gains().step(
+        &sample(roll_rad, 0.0),
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
+    // drop = ∓(W/2) sin(roll); correction = k_p drop: the right hips are low, so they extend.
+    let expected = 0.5 * 0.12 * roll_rad.sin();
+    let [fl, fr, hl, hr] = step.correction_m;
+    assert!(close(fr, expected) && close(hr, expected), "{step:?}");
+    assert!(close(fl, -expected) && close(hl, -expected), "{step:?}");
+    // From no offset, Δ reaches it in one tick: Δy·w = −c (extending moves the foot down).
+    let (_, weight) = decay_and_weight();
+    for leg in 0..LEG_COUNT {
+        assert!(close(step.delta[leg].y_m * weight, -step.correction_m[leg]));
+        assert_eq!(step.delta[leg].x_m, 0.0);
+    }
 }
 
 #[test]
 fn nose_down_extends_the_front_legs_and_shortens_the_hind_ones() {
-    let delta = gains().feedback(&sample(0.0, 0.03));
-    let [fl, fr, hl, hr] = dy(&delta);
-    let expected = 30.0 * 0.125 * 0.03f64.sin();
-    assert!(close(fl, -expected) && close(fr, -expected), "{delta:?}");
-    assert!(close(hl, expected) && close(hr, expected), "{delta:?}");
-    // Nose down puts the front hips low: the front legs extend.
-    let ext = gains().steady_extension_m(&delta);
-    assert!(ext[FL] > 0.0 && ext[FR] > 0.0 && ext[HL] < 0.0 && ext[HR] < 0.0);
+    let step = gains().step(&sample(0.0, 0.03), &NONE, &AttitudeMemory::default(), DT_S);
+    let expected = 0.4 * 0.125 * 0.03f64.sin();
+    let [fl, fr, hl, hr] = step.correction_m;
+    assert!(close(fl, expected) && close(fr, expected), "{step:?}");
+    assert!(close(hl, -expected) && close(hr, -expected), "{step:?}");
+}
+
+#[test]
+fn delta_accounts_for_the_offset_the_filter_already_has() {
+    // The feet already sit 5 mm low (extended) and the law asks for 2 mm on FR: Δ must bring
+    // the decayed offset to exactly the new correction.
+    let offset = [FootPosition::new(0.0, -0.005); LEG_COUNT];
+    let s = sample(-0.04, 0.0);
+    let step = gains().step(&s, &offset, &AttitudeMemory::default(), DT_S);
+    let (decay, weight) = decay_and_weight();
+    for leg in 0..LEG_COUNT {
+        let after = offset[leg].y_m * decay + step.delta[leg].y_m * weight;
+        assert!((after + step.correction_m[leg]).abs() < 1e-15, "leg {leg}");
+    }
 }
 
 #[test]
 fn a_large_tilt_is_bounded_by_the_maximum_correction() {
-    let g = gains();
-    let delta = g.feedback(&sample(-0.5, 0.4));
-    let ext = g.steady_extension_m(&delta);
-    for e in ext {
-        assert!(e.abs() <= 0.03 + 1e-15, "{ext:?}");
+    let step = gains().step(&sample(-0.5, 0.4), &NONE, &AttitudeMemory::default(), DT_S);
+    for c in step.correction_m {
+        assert!(c.abs() <= 0.03, "{step:?}");
     }
-    // Roll right side up and nose down: FR is high at one end and low at the other; FL is
-    // low on both counts and HR high on both, so those two sit at the bound.
-    assert!(close(ext[FL], 0.03) && close(ext[HR], -0.03), "{ext:?}");
+    // Roll right side up and nose down: FL is low on both counts and HR high on both.
+    assert!(close(step.correction_m[FL], 0.03) && close(step.correction_m[HR], -0.03));
 }
 
 #[test]
 fn the_rate_term_damps_the_motion_it_sees() {
-    let g = gains();
     let rolling_left_up = AttitudeSample {
         roll_rate_rad_s: 0.5,
         valid: true,
         ..AttitudeSample::default()
     };
-    let [fl, fr, hl, hr] = dy(&g.feedback(&rolling_left_up));
-    // The left hips rise: the left feet move up (shorter legs), the right ones down.
-    let expected = 0.5 * 0.12 * 0.5;
-    assert!(close(fl, expected) && close(hl, expected));
-    assert!(close(fr, -expected) && close(hr, -expected));
-    let pitching_nose_down = AttitudeSample {
+    let step = gains().step(&rolling_left_up, &NONE, &AttitudeMemory::default(), DT_S);
+    // The left hips rise at (W/2)·0.5 m/s: they shorten by k_d times that.
+    let expected = 0.05 * 0.12 * 0.5;
+    let [fl, fr, hl, hr] = step.correction_m;
+    assert!(close(fl, -expected) && close(hl, -expected), "{step:?}");
+    assert!(close(fr, expected) && close(hr, expected), "{step:?}");
+    let pitching = AttitudeSample {
         pitch_rate_rad_s: 0.2,
         valid: true,
         ..AttitudeSample::default()
     };
-    let [fl, _, hl, _] = dy(&g.feedback(&pitching_nose_down));
-    assert!(fl < 0.0 && hl > 0.0);
-    // Each axis has its own rate gain.
     let roll_only = AttitudeGains {
-        rate_gain: [0.5, 0.0],
-        ..g
+        drop_gain: [0.5, 0.0],
+        rate_gain_s: [0.05, 0.0],
+        ..gains()
     };
-    assert_eq!(
-        roll_only.feedback(&pitching_nose_down),
-        [FootPosition::default(); 4]
-    );
+    let step = roll_only.step(&pitching, &NONE, &AttitudeMemory::default(), DT_S);
+    assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
 
 #[test]
-fn disabled_invalid_or_not_finite_gives_no_feedback() {
+fn the_integral_grows_with_a_steady_tilt_and_stops_at_the_bound() {
+    let g = AttitudeGains {
+        drop_gain: [0.0, 0.0],
+        rate_gain_s: [0.0, 0.0],
+        integral_gain_per_s: [2.0, 0.0],
+        ..gains()
+    };
+    let s = sample(0.1, 0.0);
+    let mut memory = AttitudeMemory::default();
+    let mut offset = NONE;
+    let (decay, weight) = decay_and_weight();
+    for tick in 1..=10 {
+        let step = g.step(&s, &offset, &memory, DT_S);
+        memory = step.memory;
+        // After n ticks: ∫ = n dt sin(roll), correction on FR = k_i (W/2) ∫.
+        let expected = 2.0 * 0.12 * tick as f64 * DT_S * 0.1f64.sin();
+        assert!(
+            (step.correction_m[FR] - expected).abs() < 1e-15,
+            "tick {tick}"
+        );
+        offset = std::array::from_fn(|leg| {
+            FootPosition::new(0.0, offset[leg].y_m * decay + step.delta[leg].y_m * weight)
+        });
+    }
+    // The integral holds at the bound: k_i (W/2) ∫ ≤ c_max.
+    for _ in 0..10_000 {
+        memory = g.step(&s, &offset, &memory, DT_S).memory;
+    }
+    assert!(
+        close(2.0 * 0.12 * memory.tilt_integral_s[0], 0.03),
+        "{memory:?}"
+    );
+    assert_eq!(memory.tilt_integral_s[1], 0.0);
+}
+
+#[test]
+fn disabled_invalid_or_not_finite_gives_no_delta() {
     let tilted = sample(0.2, 0.1);
+    let memory = AttitudeMemory {
+        tilt_integral_s: [0.01, 0.02],
+    };
+    let offset = [FootPosition::new(0.0, -0.004); LEG_COUNT];
     let off = AttitudeGains {
         enabled: false,
         ..gains()
     };
-    assert_eq!(off.feedback(&tilted), [FootPosition::default(); 4]);
+    let step = off.step(&tilted, &offset, &memory, DT_S);
+    assert_eq!((step.delta, step.memory), (NONE, AttitudeMemory::default()));
     let invalid = AttitudeSample {
         valid: false,
         ..tilted
     };
-    assert_eq!(gains().feedback(&invalid), [FootPosition::default(); 4]);
     let nan = AttitudeSample {
         roll_rate_rad_s: f64::NAN,
         ..tilted
     };
-    assert_eq!(gains().feedback(&nan), [FootPosition::default(); 4]);
+    for s in [invalid, nan] {
+        let step = gains().step(&s, &offset, &memory, DT_S);
+        // Δ = 0: the correction decays with the filter, and the integral is held.
+        assert_eq!((step.delta, step.memory), (NONE, memory));
+        let (decay, _) = decay_and_weight();
+        assert!(close(step.correction_m[FL], 0.004 * decay));
+    }
+    // A zero-length tick cannot move the filter: no Δ rather than an unbounded one.
+    let step = gains().step(&tilted, &offset, &memory, 0.0);
+    assert_eq!(step.delta, NONE);
 }
 
-/// Through the controller: a held Δ moves the filtered foot by Δ/a_X, and the foot returns to
-/// its path once Δ is zero again.
+/// Through the controller: the Δ of each tick puts the filtered foot exactly the asked
+/// correction from where the open-loop foot is, and zero brings it back in one tick.
 #[test]
-fn the_foot_filter_turns_a_steady_feedback_into_the_derived_offset_and_lets_it_decay() {
+fn through_the_controller_the_feet_sit_exactly_the_correction_from_the_open_loop_feet() {
     let config = ControlConfig::default();
-    let standing = Setpoints {
-        amplitude: 0.0,
-        ..Setpoints::default()
-    };
     let mut open = Controller::new(&config).expect("default config");
     let mut closed = open.clone();
-    open.start_walking(&standing);
-    closed.start_walking(&standing);
+    let walking = Setpoints::default();
+    open.start_walking(&walking);
+    closed.start_walking(&walking);
     let g = gains();
-    let delta = g.feedback(&sample(2f64.to_radians(), 0.0));
-    closed.set_foot_feedback(delta);
-    for _ in 0..100 {
-        open.step(&standing, DT_S);
-        closed.step(&standing, DT_S);
+    for tick in 0..50 {
+        let roll_rad = 0.05 * (tick as f64 * 0.3).sin();
+        let s = sample(roll_rad, 0.02);
+        let step = g.step(
+            &s,
+            &closed.foot_feedback_offsets(),
+            &closed.attitude_memory(),
+            DT_S,
+        );
+        closed.set_foot_feedback(step.delta);
+        closed.set_attitude_memory(step.memory);
+        open.step(&walking, DT_S);
+        closed.step(&walking, DT_S);
+        for leg in 0..LEG_COUNT {
+            let dy = closed.output().legs[leg].filtered_foot.y_m
+                - open.output().legs[leg].filtered_foot.y_m;
+            assert!(
+                (dy + step.correction_m[leg]).abs() < 1e-9,
+                "tick {tick} leg {leg}"
+            );
+        }
     }
-    let expected = g.steady_extension_m(&delta);
-    for (leg, extension_m) in expected.iter().enumerate() {
-        let offset =
+    let step = g.step(
+        &sample(0.0, 0.0),
+        &closed.foot_feedback_offsets(),
+        &closed.attitude_memory(),
+        DT_S,
+    );
+    closed.set_foot_feedback(step.delta);
+    open.step(&walking, DT_S);
+    closed.step(&walking, DT_S);
+    for leg in [FL, FR, HL, HR] {
+        let dy =
             closed.output().legs[leg].filtered_foot.y_m - open.output().legs[leg].filtered_foot.y_m;
-        assert!((offset + extension_m).abs() < 1e-6, "leg {leg}: {offset}");
-    }
-    closed.set_foot_feedback([FootPosition::default(); LEG_COUNT]);
-    for _ in 0..100 {
-        open.step(&standing, DT_S);
-        closed.step(&standing, DT_S);
-    }
-    for leg in 0..LEG_COUNT {
-        let offset =
-            closed.output().legs[leg].filtered_foot.y_m - open.output().legs[leg].filtered_foot.y_m;
-        assert!(offset.abs() < 1e-6, "leg {leg}: {offset}");
+        assert!(dy.abs() < 1e-9, "leg {leg}: {dy}");
     }
 }

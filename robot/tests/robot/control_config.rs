@@ -241,14 +241,19 @@ fn the_attitude_section_is_off_by_default_and_its_errors_name_the_key() {
         message.contains("control.attitude.max_correction_m") && message.contains("0.5"),
         "{message}"
     );
-    let message = error_of("[control.attitude]\npitch_gain_per_s = -1\n");
+    let message = error_of("[control.attitude]\npitch_gain = -1\n");
     assert!(
-        message.contains("control.attitude.pitch_gain_per_s") && message.contains("0 to 100"),
+        message.contains("control.attitude.pitch_gain") && message.contains("0 to 1"),
         "{message}"
     );
-    let message = error_of("[control.attitude]\nroll_rate_gain = inf\n");
+    let message = error_of("[control.attitude]\nroll_rate_gain_s = inf\n");
     assert!(
-        message.contains("control.attitude.roll_rate_gain"),
+        message.contains("control.attitude.roll_rate_gain_s"),
+        "{message}"
+    );
+    let message = error_of("[control.attitude]\npitch_integral_gain_per_s = 60\n");
+    assert!(
+        message.contains("control.attitude.pitch_integral_gain_per_s") && message.contains("60"),
         "{message}"
     );
     let message = error_of("[control.attitude]\nkp = 3\n");

@@ -4,23 +4,28 @@
 use super::ConfigError;
 use serde::{Deserialize, Serialize};
 
-/// Gains and bound of the attitude feedback.
+/// Gains and bound of the attitude feedback. Each term is a leg-length correction (m, the leg
+/// extends) per how far its hip sits below the trunk's centre because of roll or pitch.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AttitudeConfig {
     /// Off: Δ stays zero and the gait runs open loop, exactly as without this section.
     pub enabled: bool,
-    /// k_p for roll: Δy per metre a hip sits below the trunk's centre because of the roll,
-    /// 1/s. The steady leg-length correction is k_p/a_X times the drop.
-    pub roll_gain_per_s: f64,
-    /// k_p for pitch, 1/s.
-    pub pitch_gain_per_s: f64,
-    /// k_r for roll: Δy per m/s of the hip's drop rate from the roll rate (gyro x),
-    /// dimensionless: damping.
-    pub roll_rate_gain: f64,
-    /// k_r for pitch (gyro y), dimensionless.
-    pub pitch_rate_gain: f64,
-    /// The largest leg-length change the feedback may ask for, m (Δy is bounded by a_X times it).
+    /// k_p for roll: correction per metre of hip drop from the roll (dimensionless). It acts in
+    /// one tick, so it must stay below 1 (the loop through the trunk oscillates above).
+    pub roll_gain: f64,
+    /// k_p for pitch (dimensionless).
+    pub pitch_gain: f64,
+    /// k_d for roll: correction per m/s of the hip's drop rate from the roll rate (gyro x), s.
+    pub roll_rate_gain_s: f64,
+    /// k_d for pitch (gyro y), s.
+    pub pitch_rate_gain_s: f64,
+    /// k_i for roll: correction per metre-second of integrated hip drop, 1/s. It takes the
+    /// slope's steady tilt out; the time constant of that is about 1/k_i.
+    pub roll_integral_gain_per_s: f64,
+    /// k_i for pitch, 1/s.
+    pub pitch_integral_gain_per_s: f64,
+    /// The largest leg-length change the feedback may ask for, m.
     pub max_correction_m: f64,
 }
 
@@ -28,34 +33,67 @@ impl Default for AttitudeConfig {
     fn default() -> Self {
         AttitudeConfig {
             enabled: false,
-            roll_gain_per_s: 20.0,
-            pitch_gain_per_s: 0.0,
-            roll_rate_gain: 2.0,
-            pitch_rate_gain: 0.0,
+            roll_gain: 0.5,
+            pitch_gain: 0.5,
+            roll_rate_gain_s: 0.02,
+            pitch_rate_gain_s: 0.02,
+            roll_integral_gain_per_s: 5.0,
+            pitch_integral_gain_per_s: 5.0,
             max_correction_m: 0.03,
         }
     }
 }
 
-/// The gain's upper bound: at 50 Hz with a_X = 10/s the discrete loop through the filter alone
-/// turns unstable above k_p ≈ 100/s, and the trunk's own lag lowers that.
-const MAX_DROP_GAIN_PER_S: f64 = 100.0;
+/// Upper bounds: a one-tick proportional gain of 1 oscillates on a trunk that follows the legs;
+/// a rate gain of 0.1 s asks for 1.2 mm per °/s of roll; an integral gain of 50/s settles in
+/// one stride's fraction, faster than the trunk can follow.
+const MAX_DROP_GAIN: f64 = 1.0;
+const MAX_RATE_GAIN_S: f64 = 0.1;
+const MAX_INTEGRAL_GAIN_PER_S: f64 = 50.0;
 
 impl AttitudeConfig {
     /// Checks every value; `prefix` is the table this section sits in (e.g. `control.attitude.`).
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         let key = |name: &str| format!("{prefix}{name}");
-        for (name, value) in [
-            ("roll_gain_per_s", self.roll_gain_per_s),
-            ("pitch_gain_per_s", self.pitch_gain_per_s),
+        for (name, value, hi, unit) in [
+            (
+                "roll_gain",
+                self.roll_gain,
+                MAX_DROP_GAIN,
+                "(dimensionless)",
+            ),
+            (
+                "pitch_gain",
+                self.pitch_gain,
+                MAX_DROP_GAIN,
+                "(dimensionless)",
+            ),
+            (
+                "roll_rate_gain_s",
+                self.roll_rate_gain_s,
+                MAX_RATE_GAIN_S,
+                "s",
+            ),
+            (
+                "pitch_rate_gain_s",
+                self.pitch_rate_gain_s,
+                MAX_RATE_GAIN_S,
+                "s",
+            ),
+            (
+                "roll_integral_gain_per_s",
+                self.roll_integral_gain_per_s,
+                MAX_INTEGRAL_GAIN_PER_S,
+                "1/s",
+            ),
+            (
+                "pitch_integral_gain_per_s",
+                self.pitch_integral_gain_per_s,
+                MAX_INTEGRAL_GAIN_PER_S,
+                "1/s",
+            ),
         ] {
-            range(&key(name), value, MAX_DROP_GAIN_PER_S, "1/s")?;
-        }
-        for (name, value) in [
-            ("roll_rate_gain", self.roll_rate_gain),
-            ("pitch_rate_gain", self.pitch_rate_gain),
-        ] {
-            range(&key(name), value, 10.0, "(dimensionless)")?;
+            range(&key(name), value, hi, unit)?;
         }
         range(&key("max_correction_m"), self.max_correction_m, 0.06, "m")
     }
