@@ -25,6 +25,8 @@ pub mod servo;
 pub mod speed;
 pub mod trajectory;
 pub mod turning;
+pub mod velocity;
+pub mod velocity_map;
 
 pub use config::{ConfigError, ControlConfig};
 pub use controller::Controller;

@@ -27,6 +27,7 @@ mod process_signals;
 mod recorder_triggers;
 mod safety_properties;
 mod tick_allocations;
+mod velocity;
 mod zenoh_node;
 mod zenoh_support;
 

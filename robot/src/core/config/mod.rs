@@ -11,11 +11,13 @@ mod error;
 mod gaits;
 mod servos;
 mod validate;
+mod velocity;
 
 pub use attitude::AttitudeConfig;
 pub use error::{parse_toml, ConfigError};
 pub use gaits::{GaitConfig, GaitsConfig, LegPaths, PathWeightsConfig};
 pub use servos::{ServoConfig, ServosConfig};
+pub use velocity::{default_trot_map, VelocityConfig, VelocityMapConfig, MAX_MAP_POINTS};
 
 use serde::{Deserialize, Serialize};
 
@@ -31,6 +33,7 @@ pub struct ControlConfig {
     pub servos: ServosConfig,
     pub gaits: GaitsConfig,
     pub attitude: AttitudeConfig,
+    pub velocity: VelocityConfig,
 }
 
 /// Filter and coupling gains (docs/control-law.md, section Default gains).

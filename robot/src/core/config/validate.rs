@@ -131,7 +131,8 @@ pub(super) fn control(config: &ControlConfig, prefix: &str) -> Check {
     for gait in Gait::ALL {
         gait_config(&key(&format!("gaits.{gait}")), config, gait)?;
     }
-    config.attitude.validate(&key("attitude."))
+    config.attitude.validate(&key("attitude."))?;
+    config.velocity.validate(&key("velocity."))
 }
 
 fn servo_config(key: &str, servo: &ServoConfig) -> Check {

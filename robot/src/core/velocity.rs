@@ -1,0 +1,226 @@
+//! Velocity drive (docs/control-law.md, section Velocity commands): a forward speed and a yaw
+//! rate turned, each tick, into the frequency, amplitude and turn setpoints.
+//!
+//! Feedforward from the gait's measured map ([`super::velocity_map`]), corrected online by a PI
+//! per axis on the odometry's speed and yaw rate, low-passed (time constant τ) to reject the
+//! sway within a stride:
+//!
+//! ```text
+//! v_f += (1 − e^(−dt/τ)) (v_odo − v_f)             (and r_f likewise)
+//! e_v = v* − v_f,  ask_v = v* + k_p e_v + I_v,  I_v += k_i e_v dt  (clamped, anti-windup)
+//! (f, a) = map⁻¹(ask_v),  turn = map⁻¹(ask_r, stride speed of (f, a))
+//! ```
+//!
+//! The integral stops growing while the map is saturated in the error's direction (conditional
+//! integration) and is clamped to ±I_max, so a command the robot cannot reach does not wind up.
+//! The outputs then move at most a set rate per second so the gait stays smooth; the loop hands
+//! them to the mode machine exactly as if the operator had sent them, so every range, filter,
+//! speed limit, watchdog and e-stop rule applies unchanged. At yaw rate 0 the yaw PI holds the
+//! heading (its integral is the heading error). Outside walk nothing integrates and the outputs
+//! are the map's feedforward, so walking starts from them. Pure: no clock, no allocation.
+
+use super::config::VelocityConfig;
+use super::controller::MAX_DT_S;
+use super::velocity_map::{GaitCommand, VelocityMap};
+use stoch_protocol::Gait;
+
+/// What velocity drive is asked to track (the core's copy of `cmd/velocity`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VelocityTarget {
+    pub forward_m_s: f64,
+    pub yaw_rate_rad_s: f64,
+}
+
+/// The robot's own estimate of its motion this tick (the odometry's, never ground truth).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VelocityMeasurement {
+    pub forward_m_s: f64,
+    pub yaw_rate_rad_s: f64,
+}
+
+/// The controller's tick-to-tick state: `Copy` and serialisable like the other cores' states.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VelocityState {
+    /// Low-passed measurement: forward m/s, yaw rad/s.
+    pub filtered: [f64; 2],
+    /// PI integrals: forward m/s, yaw rad/s.
+    pub integral: [f64; 2],
+    /// The last setpoints handed out (the rate limiter's memory).
+    pub output: GaitCommand,
+}
+
+/// What one tick decided, for tests and diagnosis.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VelocityStep {
+    pub command: GaitCommand,
+    /// What was asked of the map (feedforward plus correction): m/s and rad/s.
+    pub asked: [f64; 2],
+    /// Per axis, the sign of an error the map cannot act on (saturated that way), or 0: the
+    /// integral does not grow that way (anti-windup).
+    pub blocked: [f64; 2],
+}
+
+/// The velocity controller: gains resolved from `[control.velocity]`, one map per gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityController {
+    config: VelocityConfig,
+    maps: [Option<VelocityMap>; Gait::ALL.len()],
+    state: VelocityState,
+}
+
+/// exp(−dt/τ)'s complement: the low-pass's weight of a new sample.
+fn smoothing(dt_s: f64, tau_s: f64) -> f64 {
+    if tau_s <= 0.0 {
+        1.0
+    } else {
+        1.0 - libm::exp(-dt_s / tau_s)
+    }
+}
+
+/// `from` moved toward `to` by at most `step`.
+fn toward(from: f64, to: f64, step: f64) -> f64 {
+    from + (to - from).clamp(-step, step)
+}
+
+impl VelocityController {
+    /// A controller for a validated configuration (a map that does not resolve is left out).
+    pub fn new(config: &VelocityConfig) -> Self {
+        VelocityController {
+            maps: Gait::ALL.map(|g| config.maps.get(&g).and_then(VelocityMap::new)),
+            config: config.clone(),
+            state: VelocityState::default(),
+        }
+    }
+
+    /// Whether `gait` has a map (accepts velocity commands).
+    pub fn has_map(&self, gait: Gait) -> bool {
+        self.maps[gait.index()].is_some()
+    }
+
+    pub fn map(&self, gait: Gait) -> Option<&VelocityMap> {
+        self.maps[gait.index()].as_ref()
+    }
+
+    pub fn state(&self) -> VelocityState {
+        self.state
+    }
+
+    pub fn restore(&mut self, state: &VelocityState) {
+        self.state = *state;
+    }
+
+    /// Enters velocity drive from the setpoints in force: the rate limiter starts there, the
+    /// integrals and the filter at zero.
+    pub fn reset(&mut self, from: GaitCommand, measured: VelocityMeasurement) {
+        self.state = VelocityState {
+            filtered: [measured.forward_m_s, measured.yaw_rate_rad_s],
+            integral: [0.0; 2],
+            output: from,
+        };
+    }
+
+    /// One tick. `None` when `gait` has no map (the caller keeps the explicit setpoints).
+    /// `walking`: the CPG runs, so the measurement answers the setpoints and the PI integrates.
+    pub fn step(
+        &mut self,
+        gait: Gait,
+        target: VelocityTarget,
+        measured: VelocityMeasurement,
+        walking: bool,
+        dt_s: f64,
+    ) -> Option<VelocityStep> {
+        let map = self.maps[gait.index()]?;
+        let dt_s = if dt_s.is_finite() {
+            dt_s.clamp(0.0, MAX_DT_S)
+        } else {
+            0.0
+        };
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let target = [finite(target.forward_m_s), finite(target.yaw_rate_rad_s)];
+        let c = &self.config;
+        let s = &mut self.state;
+        if !walking {
+            s.integral = [0.0; 2];
+            s.filtered = [0.0; 2];
+            let step = command_for(&map, target);
+            s.output = step.command;
+            return Some(step);
+        }
+        let alpha = smoothing(dt_s, c.measurement_time_constant_s);
+        for (f, m) in s
+            .filtered
+            .iter_mut()
+            .zip([measured.forward_m_s, measured.yaw_rate_rad_s])
+        {
+            if m.is_finite() {
+                *f += alpha * (m - *f);
+            }
+        }
+        let error = [target[0] - s.filtered[0], target[1] - s.filtered[1]];
+        let kp = [c.forward_kp, c.yaw_kp];
+        let asked = std::array::from_fn(|k| target[k] + kp[k] * error[k] + s.integral[k]);
+        let step = command_for(&map, asked);
+        let ki = [c.forward_ki_per_s, c.yaw_ki_per_s];
+        let clamp = [c.forward_integral_max_m_s, c.yaw_integral_max_rad_s];
+        for k in 0..2 {
+            if step.blocked[k] == 0.0 || error[k].signum() != step.blocked[k] {
+                s.integral[k] =
+                    (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
+            }
+        }
+        s.output = GaitCommand {
+            frequency_hz: toward(
+                s.output.frequency_hz,
+                step.command.frequency_hz,
+                c.frequency_rate_hz_s * dt_s,
+            ),
+            amplitude: toward(
+                s.output.amplitude,
+                step.command.amplitude,
+                c.amplitude_rate_per_s * dt_s,
+            ),
+            turn: toward(s.output.turn, step.command.turn, c.turn_rate_per_s * dt_s),
+        };
+        Some(VelocityStep {
+            command: s.output,
+            ..step
+        })
+    }
+}
+
+/// The map's setpoints for `asked` (m/s, rad/s), before rate limiting, and per axis the sign
+/// of an error that cannot act: forward at the map's top speed (more has no effect) or held up
+/// by the stride the yaw needs (less has none), yaw at the largest tabulated turn.
+fn command_for(map: &VelocityMap, asked: [f64; 2]) -> VelocityStep {
+    let [forward, yaw] = asked;
+    let needed = map.stride_needed_for_yaw_m_s(yaw);
+    let held_up = forward.abs() < needed;
+    let stride_m_s = if held_up {
+        needed.copysign(forward)
+    } else {
+        forward
+    };
+    let (frequency_hz, amplitude) = map.stride_for(stride_m_s);
+    let turn = map.turn_for(yaw, map.speed_m_s(frequency_hz, amplitude));
+    let forward_blocked = if forward.abs() >= map.max_forward_m_s() {
+        forward.signum()
+    } else if held_up {
+        -stride_m_s.signum()
+    } else {
+        0.0
+    };
+    let yaw_blocked = if yaw != 0.0 && turn.abs() >= map.max_turn() {
+        yaw.signum()
+    } else {
+        0.0
+    };
+    VelocityStep {
+        command: GaitCommand {
+            frequency_hz,
+            amplitude,
+            turn,
+        },
+        asked,
+        blocked: [forward_blocked, yaw_blocked],
+    }
+}

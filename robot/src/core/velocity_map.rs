@@ -1,0 +1,166 @@
+//! The measured velocity map of a gait and its inverse (docs/control-law.md, section Velocity
+//! commands): which frequency, amplitude and turn give a forward speed and a yaw rate.
+//!
+//! The tables are fixed-size arrays (no allocation per tick) and strictly increasing (the
+//! configuration checks it), so the inverse is piecewise-linear interpolation and monotone:
+//! asking for more speed never gives less frequency or amplitude.
+
+use super::config::{VelocityMapConfig, MAX_MAP_POINTS};
+
+/// A strictly increasing table y(x), inverted by linear interpolation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonotoneTable {
+    x: [f64; MAX_MAP_POINTS],
+    y: [f64; MAX_MAP_POINTS],
+    len: usize,
+}
+
+impl MonotoneTable {
+    /// `None` unless the columns are equally long, 2 to [`MAX_MAP_POINTS`] long, finite and
+    /// strictly increasing.
+    pub fn new(x: &[f64], y: &[f64]) -> Option<Self> {
+        let len = x.len();
+        let increasing =
+            |c: &[f64]| c.iter().all(|v| v.is_finite()) && c.windows(2).all(|w| w[1] > w[0]);
+        if len != y.len()
+            || !(2..=MAX_MAP_POINTS).contains(&len)
+            || !increasing(x)
+            || !increasing(y)
+        {
+            return None;
+        }
+        let mut table = MonotoneTable {
+            x: [0.0; MAX_MAP_POINTS],
+            y: [0.0; MAX_MAP_POINTS],
+            len,
+        };
+        table.x[..len].copy_from_slice(x);
+        table.y[..len].copy_from_slice(y);
+        Some(table)
+    }
+
+    pub fn first(&self) -> (f64, f64) {
+        (self.x[0], self.y[0])
+    }
+
+    pub fn last(&self) -> (f64, f64) {
+        (self.x[self.len - 1], self.y[self.len - 1])
+    }
+
+    /// y at `x`, linear between points, clamped to the table's ends.
+    pub fn forward(&self, x: f64) -> f64 {
+        Self::interpolate(&self.x[..self.len], &self.y[..self.len], x)
+    }
+
+    /// The x at which y is `y`, linear between points, clamped to the table's ends.
+    pub fn inverse(&self, y: f64) -> f64 {
+        Self::interpolate(&self.y[..self.len], &self.x[..self.len], y)
+    }
+
+    fn interpolate(from: &[f64], to: &[f64], at: f64) -> f64 {
+        let n = from.len();
+        if at.is_nan() || at <= from[0] {
+            return to[0];
+        }
+        if at >= from[n - 1] {
+            return to[n - 1];
+        }
+        let upper = from.partition_point(|v| *v < at).clamp(1, n - 1);
+        let (x0, x1) = (from[upper - 1], from[upper]);
+        let t = (at - x0) / (x1 - x0);
+        to[upper - 1] + t * (to[upper] - to[upper - 1])
+    }
+}
+
+/// Frequency, amplitude and turn for a velocity: what the map says to set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GaitCommand {
+    pub frequency_hz: f64,
+    pub amplitude: f64,
+    pub turn: f64,
+}
+
+/// One gait's map, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityMap {
+    /// Forward speed over frequency at amplitude 1.
+    forward: MonotoneTable,
+    /// Yaw rate over turn (from 0) at `turn_frequency_hz`, amplitude 1.
+    yaw: MonotoneTable,
+    /// The straight speed at the frequency the yaw rates were measured at, m/s.
+    turn_reference_m_s: f64,
+}
+
+impl VelocityMap {
+    /// `None` if the tables are not valid (the configuration's check refuses them first).
+    pub fn new(config: &VelocityMapConfig) -> Option<Self> {
+        let forward = MonotoneTable::new(&config.frequency_hz, &config.forward_m_s)?;
+        let yaw = MonotoneTable::new(&config.turn, &config.yaw_rate_rad_s)?;
+        Some(VelocityMap {
+            forward,
+            yaw,
+            turn_reference_m_s: forward.forward(config.turn_frequency_hz),
+        })
+    }
+
+    /// The fastest forward speed the map reaches, m/s.
+    pub fn max_forward_m_s(&self) -> f64 {
+        self.forward.last().1
+    }
+
+    /// The fastest yaw rate the map reaches (at the reference stride), rad/s.
+    pub fn max_yaw_rate_rad_s(&self) -> f64 {
+        self.yaw.last().1
+    }
+
+    /// The largest tabulated turn.
+    pub fn max_turn(&self) -> f64 {
+        self.yaw.last().0
+    }
+
+    /// The straight speed at the frequency the yaw rates were measured at, m/s.
+    pub fn turn_reference_m_s(&self) -> f64 {
+        self.turn_reference_m_s
+    }
+
+    /// The straight speed the map predicts for a frequency and amplitude, m/s (signed like the
+    /// amplitude: walking backwards is taken to mirror walking forwards).
+    pub fn speed_m_s(&self, frequency_hz: f64, amplitude: f64) -> f64 {
+        amplitude * self.forward.forward(frequency_hz)
+    }
+
+    /// Frequency and amplitude for a forward speed: above the slowest tabulated speed, the
+    /// frequency that gives it at amplitude ±1; below it, the lowest frequency with the
+    /// amplitude scaled down in proportion (stride length is speed at a fixed frequency). The
+    /// speed is clamped to ± the map's top speed.
+    pub fn stride_for(&self, forward_m_s: f64) -> (f64, f64) {
+        let (f_min, v_min) = self.forward.first();
+        let speed = forward_m_s.abs().min(self.max_forward_m_s());
+        let sign = if forward_m_s < 0.0 { -1.0 } else { 1.0 };
+        if speed >= v_min {
+            (self.forward.inverse(speed), sign)
+        } else {
+            (f_min, sign * speed / v_min)
+        }
+    }
+
+    /// The turn (signed) for a yaw rate with a stride that walks straight at `stride_m_s`: the
+    /// yaw of a turn is taken to scale with the stride's speed, so the map's rate is scaled
+    /// from its reference stride. Walking backwards turns the other way for the same turn, so
+    /// the turn's sign follows the direction of walking. 0 without a stride.
+    pub fn turn_for(&self, yaw_rate_rad_s: f64, stride_m_s: f64) -> f64 {
+        let stride = stride_m_s.abs();
+        if stride <= 1e-6 || !yaw_rate_rad_s.is_finite() {
+            return 0.0;
+        }
+        let at_reference = yaw_rate_rad_s.abs() * self.turn_reference_m_s / stride;
+        let turn = self.yaw.inverse(at_reference);
+        let direction = if stride_m_s < 0.0 { -1.0 } else { 1.0 };
+        turn * yaw_rate_rad_s.signum() * direction
+    }
+
+    /// The slowest straight stride that can give `yaw_rate_rad_s` at the map's largest turn, m/s.
+    pub fn stride_needed_for_yaw_m_s(&self, yaw_rate_rad_s: f64) -> f64 {
+        yaw_rate_rad_s.abs() * self.turn_reference_m_s / self.max_yaw_rate_rad_s()
+    }
+}

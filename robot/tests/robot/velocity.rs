@@ -1,0 +1,294 @@
+//! The velocity controller on synthetic inputs with known answers: the inverse map, the sign
+//! of the correction, anti-windup, saturation and the rate limits.
+
+use stoch_protocol::Gait;
+use stoch_robot::config::RobotConfig;
+use stoch_robot::core::config::{VelocityConfig, VelocityMapConfig};
+use stoch_robot::core::velocity::{VelocityController, VelocityMeasurement, VelocityTarget};
+use stoch_robot::core::velocity_map::{GaitCommand, MonotoneTable, VelocityMap};
+
+const DT_S: f64 = 0.02;
+
+/// Speed 0.2 to 0.4 m/s over 1 to 2 Hz; yaw 0 to 0.6 rad/s over turn 0 to 1 at 2 Hz (0.4 m/s).
+fn test_map() -> VelocityMapConfig {
+    VelocityMapConfig {
+        source: "synthetic".into(),
+        frequency_hz: vec![1.0, 2.0],
+        forward_m_s: vec![0.2, 0.4],
+        turn_frequency_hz: 2.0,
+        turn: vec![0.0, 1.0],
+        yaw_rate_rad_s: vec![0.0, 0.6],
+    }
+}
+
+fn config() -> VelocityConfig {
+    VelocityConfig {
+        maps: [(Gait::Trot, test_map())].into(),
+        ..VelocityConfig::default()
+    }
+}
+
+fn target(forward_m_s: f64, yaw_rate_rad_s: f64) -> VelocityTarget {
+    VelocityTarget {
+        forward_m_s,
+        yaw_rate_rad_s,
+    }
+}
+
+fn measured(forward_m_s: f64, yaw_rate_rad_s: f64) -> VelocityMeasurement {
+    VelocityMeasurement {
+        forward_m_s,
+        yaw_rate_rad_s,
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+#[test]
+fn the_monotone_table_inverts_by_interpolation_and_clamps_at_its_ends() {
+    let t = MonotoneTable::new(&[1.0, 2.0, 3.0], &[0.1, 0.3, 0.4]).expect("valid");
+    assert!(close(t.inverse(0.2), 1.5));
+    assert!(close(t.inverse(0.35), 2.5));
+    assert!(close(t.inverse(0.0), 1.0));
+    assert!(close(t.inverse(9.0), 3.0));
+    assert!(close(t.forward(2.5), 0.35));
+    let mut last = 0.0;
+    for k in 0..=100 {
+        let x = t.inverse(0.05 + 0.004 * k as f64);
+        assert!(x >= last, "the inverse is monotone");
+        last = x;
+    }
+    assert!(MonotoneTable::new(&[1.0, 2.0], &[0.3, 0.3]).is_none());
+    assert!(MonotoneTable::new(&[1.0, 2.0], &[0.3]).is_none());
+}
+
+#[test]
+fn the_inverse_map_gives_frequency_above_the_slowest_speed_and_amplitude_below_it() {
+    let map = VelocityMap::new(&test_map()).expect("valid");
+    assert_eq!(map.stride_for(0.3), (1.5, 1.0));
+    assert_eq!(map.stride_for(0.1), (1.0, 0.5));
+    assert_eq!(map.stride_for(-0.3), (1.5, -1.0));
+    assert_eq!(map.stride_for(0.9), (2.0, 1.0), "clamped to the top speed");
+    assert_eq!(map.stride_for(0.0), (1.0, 0.0));
+    // Yaw: the map's 0.3 rad/s at the 0.4 m/s reference stride is turn 0.5; at half the stride
+    // the same yaw needs twice the rate at the reference, turn 1.
+    assert!(close(map.turn_for(0.3, 0.4), 0.5));
+    assert!(close(map.turn_for(-0.3, 0.4), -0.5));
+    assert!(close(map.turn_for(0.3, 0.2), 1.0));
+    assert!(
+        close(map.turn_for(0.3, -0.4), -0.5),
+        "backwards turns the other way"
+    );
+    assert_eq!(map.turn_for(0.3, 0.0), 0.0);
+    assert!(close(map.stride_needed_for_yaw_m_s(0.3), 0.2));
+}
+
+#[test]
+fn outside_walk_the_output_is_the_feedforward_and_nothing_integrates() {
+    let mut c = VelocityController::new(&config());
+    let step = c
+        .step(
+            Gait::Trot,
+            target(0.3, 0.0),
+            measured(0.0, 0.0),
+            false,
+            DT_S,
+        )
+        .expect("trot has a map");
+    assert_eq!(
+        step.command,
+        GaitCommand {
+            frequency_hz: 1.5,
+            amplitude: 1.0,
+            turn: 0.0
+        }
+    );
+    assert_eq!(c.state().integral, [0.0, 0.0]);
+    assert!(c
+        .step(
+            Gait::Bound,
+            target(0.3, 0.0),
+            measured(0.0, 0.0),
+            true,
+            DT_S
+        )
+        .is_none());
+    assert!(c.has_map(Gait::Trot) && !c.has_map(Gait::Bound));
+}
+
+#[test]
+fn a_slow_robot_gets_more_frequency_and_a_fast_one_less() {
+    for (reading, faster) in [(0.2, true), (0.4, false)] {
+        let mut c = VelocityController::new(&config());
+        c.step(
+            Gait::Trot,
+            target(0.3, 0.0),
+            measured(0.3, 0.0),
+            false,
+            DT_S,
+        );
+        let mut last = None;
+        for _ in 0..200 {
+            last = c.step(
+                Gait::Trot,
+                target(0.3, 0.0),
+                measured(reading, 0.0),
+                true,
+                DT_S,
+            );
+        }
+        let step = last.expect("a map");
+        assert_eq!(step.command.frequency_hz > 1.5, faster, "{step:?}");
+        assert_eq!(c.state().integral[0] > 0.0, faster);
+    }
+    // Yaw: turning too slowly left asks for more turn.
+    let mut c = VelocityController::new(&config());
+    c.step(
+        Gait::Trot,
+        target(0.3, 0.2),
+        measured(0.3, 0.2),
+        false,
+        DT_S,
+    );
+    let ff = c.state().output.turn;
+    for _ in 0..200 {
+        c.step(Gait::Trot, target(0.3, 0.2), measured(0.3, 0.1), true, DT_S);
+    }
+    assert!(c.state().output.turn > ff + 0.05, "{:?}", c.state());
+}
+
+#[test]
+fn the_integral_is_clamped_and_does_not_wind_up_against_saturation() {
+    // Reachable command, persistent error: the integral stops at its clamp.
+    let cfg = VelocityConfig {
+        forward_integral_max_m_s: 0.1,
+        ..config()
+    };
+    let mut c = VelocityController::new(&cfg);
+    for _ in 0..2000 {
+        c.step(
+            Gait::Trot,
+            target(0.2, 0.0),
+            measured(0.15, 0.0),
+            true,
+            DT_S,
+        );
+    }
+    assert!(close(c.state().integral[0], 0.1), "{:?}", c.state());
+    // The map would saturate before the clamp: the integral stops where it saturates.
+    let cfg = config();
+    let mut c = VelocityController::new(&cfg);
+    for _ in 0..2000 {
+        c.step(Gait::Trot, target(0.3, 0.0), measured(0.0, 0.0), true, DT_S);
+    }
+    let i = c.state().integral[0];
+    assert!(
+        i > 0.0 && 0.3 + cfg.forward_kp * 0.3 + i < 0.4 + 0.02,
+        "{i}"
+    );
+    // At the map's top speed more cannot help: the integral never grows.
+    let mut c = VelocityController::new(&cfg);
+    for _ in 0..500 {
+        let step = c
+            .step(Gait::Trot, target(0.4, 0.0), measured(0.2, 0.0), true, DT_S)
+            .expect("a map");
+        assert_eq!(step.blocked[0], 1.0);
+    }
+    assert_eq!(c.state().integral[0], 0.0);
+    // ... and it unwinds at once when the robot is too fast.
+    c.step(Gait::Trot, target(0.4, 0.0), measured(0.6, 0.0), true, DT_S);
+    for _ in 0..100 {
+        c.step(Gait::Trot, target(0.4, 0.0), measured(0.6, 0.0), true, DT_S);
+    }
+    assert!(c.state().integral[0] < 0.0);
+}
+
+#[test]
+fn outputs_stay_in_range_and_move_at_most_their_rate() {
+    let cfg = config();
+    let mut c = VelocityController::new(&cfg);
+    c.reset(
+        GaitCommand {
+            frequency_hz: 1.0,
+            amplitude: 0.0,
+            turn: 0.0,
+        },
+        measured(0.0, 0.0),
+    );
+    let mut previous = c.state().output;
+    for tick in 0..500 {
+        // Wild commands and readings, including a reversal and non-finite values.
+        let (v, r) = if tick < 250 { (0.6, 1.0) } else { (-0.6, -1.0) };
+        let reading = if tick % 7 == 0 { f64::NAN } else { -v };
+        let step = c
+            .step(Gait::Trot, target(v, r), measured(reading, -r), true, DT_S)
+            .expect("a map");
+        let out = step.command;
+        assert!((1.0..=2.0).contains(&out.frequency_hz), "{out:?}");
+        assert!(
+            out.amplitude.abs() <= 1.0 && out.turn.abs() <= 1.0,
+            "{out:?}"
+        );
+        assert!(
+            (out.frequency_hz - previous.frequency_hz).abs()
+                <= cfg.frequency_rate_hz_s * DT_S + 1e-12
+        );
+        assert!(
+            (out.amplitude - previous.amplitude).abs() <= cfg.amplitude_rate_per_s * DT_S + 1e-12
+        );
+        assert!((out.turn - previous.turn).abs() <= cfg.turn_rate_per_s * DT_S + 1e-12);
+        assert!(c.state().integral[0].abs() <= cfg.forward_integral_max_m_s);
+        assert!(c.state().integral[1].abs() <= cfg.yaw_integral_max_rad_s);
+        previous = out;
+    }
+    assert!(previous.amplitude < 0.0, "the reversal walks backwards");
+}
+
+#[test]
+fn a_yaw_only_command_keeps_the_stride_the_turn_needs() {
+    let mut c = VelocityController::new(&config());
+    let step = c
+        .step(
+            Gait::Trot,
+            target(0.0, 0.3),
+            measured(0.0, 0.0),
+            false,
+            DT_S,
+        )
+        .expect("a map");
+    // 0.3 rad/s needs the full turn at a 0.2 m/s stride: 1 Hz, amplitude 1.
+    assert_eq!(step.command.frequency_hz, 1.0);
+    assert!(close(step.command.amplitude, 1.0));
+    assert!(close(step.command.turn, 1.0));
+    assert_eq!(step.blocked, [-1.0, 1.0]);
+}
+
+#[test]
+fn a_map_that_is_not_monotone_is_refused_with_its_key() {
+    let text = "[control.velocity.maps.trot]\nfrequency_hz = [1.0, 2.0, 3.0]\n\
+                forward_m_s = [0.2, 0.5, 0.4]\nturn_frequency_hz = 2.0\nturn = [0.0, 1.0]\n\
+                yaw_rate_rad_s = [0.0, 0.6]\n";
+    let error = RobotConfig::from_toml(text)
+        .expect_err("not monotone")
+        .to_string();
+    assert!(
+        error.contains("control.velocity.maps.trot.forward_m_s") && error.contains("increasing"),
+        "{error}"
+    );
+    let text = "[control.velocity.maps.pace]\nfrequency_hz = [1.0, 2.0]\nforward_m_s = [0.2]\n\
+                turn_frequency_hz = 2.0\nturn = [0.0, 1.0]\nyaw_rate_rad_s = [0.0, 0.6]\n";
+    let error = RobotConfig::from_toml(text)
+        .expect_err("lengths differ")
+        .to_string();
+    assert!(
+        error.contains("control.velocity.maps.pace.forward_m_s"),
+        "{error}"
+    );
+    let text = "[control.velocity]\nforward_kp = -1.0\n";
+    let error = RobotConfig::from_toml(text)
+        .expect_err("negative gain")
+        .to_string();
+    assert!(error.contains("control.velocity.forward_kp"), "{error}");
+}
