@@ -13,7 +13,7 @@ use crate::demo::{run_demo, DemoOptions};
 use crate::hold::{hold, HoldOptions};
 use crate::link::FindError;
 use crate::record::{record, RecordOptions};
-use crate::send::{send, SendOptions, Setting};
+use crate::send::{join_values, send, SendError, SendOptions, Setting};
 use crate::session::{SessionMode, SessionOptions};
 use crate::tui::{run_dashboard, DashboardOptions};
 use crate::watch::{watch, WatchOptions};
@@ -88,9 +88,10 @@ pub enum Cmd {
         /// The setting to change
         #[arg(value_enum)]
         setting: Setting,
-        /// The value: a gait or mode name, or a number (Hz for frequency, m for height)
-        #[arg(allow_negative_numbers = true)]
-        value: String,
+        /// The value: a gait or mode name, or a number (Hz for frequency, m for height); for
+        /// velocity two numbers, forward speed in m/s and yaw rate in rad/s (positive left)
+        #[arg(allow_negative_numbers = true, required = true, num_args = 1..=2, value_name = "VALUE")]
+        value: Vec<String>,
         /// Seconds to wait for the robot, and again for the confirmation
         #[arg(long, value_name = "S", default_value_t = 3.0)]
         timeout: f64,
@@ -103,7 +104,8 @@ pub enum Cmd {
         /// One JSON object a line: {"key", "topic", "message"}
         #[arg(long)]
         json: bool,
-        /// Topics: joints, cpg, imu, limits, loop, body, telemetry, status, events [default: all]
+        /// Topics: joints, cpg, imu, limits, loop, body, odometry, telemetry, status, events
+        /// [default: all]
         topics: Vec<String>,
         /// Seconds to wait for a robot when --robot is not given
         #[arg(long, value_name = "S", default_value_t = 3.0)]
@@ -360,6 +362,14 @@ fn dispatch(cli: Cli) -> Result<u8> {
             timeout,
             no_local_check,
         } => {
+            let value = match join_values(setting, &value) {
+                Ok(v) => v,
+                Err(e) => {
+                    let e = SendError::Invalid(e);
+                    report_error(&e.to_string());
+                    return Ok(e.exit_code());
+                }
+            };
             let options = SendOptions {
                 session,
                 robot,

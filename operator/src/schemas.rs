@@ -302,6 +302,21 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                     "dropped_events",
                     int("loop events dropped since start (tick's event ring full)"),
                 ),
+                (
+                    "drive_mode",
+                    string("setpoints (explicit frequency, amplitude, turn) or velocity (tracking `velocity`)"),
+                ),
+                (
+                    "velocity",
+                    json!({
+                        "type": ["object", "null"],
+                        "description": "the cmd/velocity in force in velocity drive mode; null otherwise",
+                        "properties": {
+                            "forward_m_s": num("forward speed commanded, m/s"),
+                            "yaw_rate_rad_s": num("yaw rate commanded, rad/s, positive left"),
+                        },
+                    }),
+                ),
             ],
         ),
         Schema::Events => stamped(

@@ -1,10 +1,12 @@
 //! `stoch-operator send`: publish one setpoint, then wait until the robot's status shows it in
 //! force (exit 0), or the robot rejects it (exit 1), or no robot answers (exit 2).
+//! `send velocity FORWARD_M_S YAW_RATE_RAD_S` takes two numbers; every other setting one value.
 
 use std::time::Duration;
 
 use stoch_protocol::{
     Command, CommandKind, DriveMode, EventKind, Gait, Keys, Message, Mode, RobotMode, Status,
+    VelocityCommand,
 };
 use tokio::time::Instant;
 
@@ -20,6 +22,8 @@ pub enum Setting {
     Turn,
     Height,
     Mode,
+    /// Two numbers: forward speed (m/s) and yaw rate (rad/s, positive left).
+    Velocity,
 }
 
 impl Setting {
@@ -31,8 +35,48 @@ impl Setting {
             Setting::Turn => CommandKind::Turn,
             Setting::Height => CommandKind::Height,
             Setting::Mode => CommandKind::Mode,
+            Setting::Velocity => CommandKind::Velocity,
         }
     }
+
+    /// How many values the setting takes on the command line.
+    pub fn arity(self) -> usize {
+        match self {
+            Setting::Velocity => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// The command line's values as the one string [`parse_request`] reads (space-separated), or
+/// the sentence saying how many the setting takes.
+pub fn join_values(setting: Setting, values: &[String]) -> Result<String, String> {
+    let kind = setting.kind().suffix();
+    match (setting.arity(), values.len()) {
+        (want, got) if want == got => Ok(values.join(" ")),
+        (2, got) => Err(format!(
+            "{kind}: takes two numbers, the forward speed in m/s and the yaw rate in rad/s              (positive turns left), e.g. `send velocity 0.3 0.0`; {got} given"
+        )),
+        (_, got) => Err(format!("{kind}: takes one value; {got} given")),
+    }
+}
+
+/// `FORWARD YAW` as a velocity command, or why not.
+fn parse_velocity(value: &str) -> Result<Command, String> {
+    let parts: Vec<&str> = value.split_whitespace().collect();
+    let [forward, yaw] = parts.as_slice() else {
+        return Err(format!(
+            "takes two numbers, the forward speed in m/s and the yaw rate in rad/s; got {value:?}"
+        ));
+    };
+    let number = |what: &str, text: &str| {
+        text.parse::<f64>()
+            .map_err(|_| format!("{what} {text:?} is not a number"))
+    };
+    Ok(Command::Velocity(VelocityCommand {
+        forward_m_s: number("forward_m_s", forward)?,
+        yaw_rate_rad_s: number("yaw_rate_rad_s", yaw)?,
+    }))
 }
 
 /// What `send` publishes.
@@ -67,6 +111,7 @@ pub fn parse_request(setting: Setting, value: &str, local_check: bool) -> Result
             .parse::<Mode>()
             .map(Command::Mode)
             .map_err(|e| e.to_string()),
+        Setting::Velocity => parse_velocity(value),
         _ => value
             .parse::<f64>()
             .map(|v| match setting {
@@ -118,10 +163,19 @@ pub fn in_force(command: &Command, status: &Status) -> bool {
     }
 }
 
-/// One line about the setpoints and mode in force.
+/// One line about the setpoints and mode in force (and the velocity tracked, in velocity drive
+/// mode).
 pub fn describe_status(s: &Status) -> String {
+    let drive = match (s.drive_mode, s.velocity) {
+        (DriveMode::Velocity, Some(v)) => format!(
+            ", velocity drive {:.2} m/s {:.2} rad/s",
+            v.forward_m_s, v.yaw_rate_rad_s
+        ),
+        (DriveMode::Velocity, None) => ", velocity drive".to_string(),
+        (DriveMode::Setpoints, _) => String::new(),
+    };
     format!(
-        "mode {}{}, gait {}, {:.2} Hz, amplitude {:.2}, turn {:.2}, height {:.3} m",
+        "mode {}{}, gait {}, {:.2} Hz, amplitude {:.2}, turn {:.2}, height {:.3} m{drive}",
         s.mode,
         if s.estop_latched { " (latched)" } else { "" },
         s.gait,

@@ -13,8 +13,9 @@ use crate::link::{find_robot, subscribe_keys, Incoming};
 use crate::send::describe_status;
 use crate::session::SessionOptions;
 
-/// Every topic `watch` and `record` know, as key suffixes.
-pub const TOPICS: [&str; 8] = [
+/// Every topic `watch` and `record` know, as key suffixes: the telemetry first
+/// ([`TELEMETRY_TOPICS`] of them), then status and events.
+pub const TOPICS: [&str; 9] = [
     "telemetry/joints",
     "telemetry/cpg",
     "telemetry/imu",
@@ -22,9 +23,14 @@ pub const TOPICS: [&str; 8] = [
     "telemetry/loop",
     // Simulation only (the physics plant's ground truth); absent from a real robot.
     "telemetry/body",
+    // The robot's own estimate of its motion (leg kinematics and IMU).
+    "telemetry/odometry",
     "status",
     "events",
 ];
+
+/// How many of [`TOPICS`] are telemetry.
+pub const TELEMETRY_TOPICS: usize = 7;
 
 /// The schema behind a topic suffix.
 pub fn topic_schema(suffix: &str) -> Option<Schema> {
@@ -45,7 +51,7 @@ pub fn resolve_topics(names: &[String]) -> Result<Vec<&'static str>> {
     for name in names {
         let name = name.trim().trim_matches('/');
         let found: Vec<&'static str> = if name == "telemetry" {
-            TOPICS[..6].to_vec()
+            TOPICS[..TELEMETRY_TOPICS].to_vec()
         } else {
             TOPICS
                 .iter()
@@ -55,8 +61,8 @@ pub fn resolve_topics(names: &[String]) -> Result<Vec<&'static str>> {
         };
         if found.is_empty() {
             return Err(anyhow!(
-                "unknown topic {name:?}; topics are joints, cpg, imu, limits, loop, body (or \
-                 telemetry/<name>, or telemetry for all six), status and events"
+                "unknown topic {name:?}; topics are joints, cpg, imu, limits, loop, body, \
+                 odometry (or telemetry/<name>, or telemetry for all seven), status and events"
             ));
         }
         for t in found {

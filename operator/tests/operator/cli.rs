@@ -30,7 +30,7 @@ fn flags_parse_in_any_position() {
     assert_eq!(cli.common.robot.as_deref(), Some("dog1"));
     match cli.command {
         Some(Cmd::Send { value, timeout, .. }) => {
-            assert_eq!(value, "-0.5");
+            assert_eq!(value, ["-0.5"]);
             assert_eq!(timeout, 1.5);
         }
         other => panic!("{other:?}"),
@@ -85,6 +85,29 @@ fn exit_codes_without_a_robot() {
         err.contains("--robot: robot id \"Bad_Id\" is invalid"),
         "{err}"
     );
+    let (code, _, err) = run(&["send", "velocity", "0.9", "0"]);
+    assert_eq!(code, Some(1));
+    assert_eq!(
+        err.trim(),
+        "error: cmd/velocity: forward_m_s 0.9 m/s is out of range; allowed -0.6 to 0.6 m/s"
+    );
+    let (code, _, err) = run(&["send", "velocity", "0.3"]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.starts_with("error: cmd/velocity: takes two numbers"),
+        "{err}"
+    );
+    let (code, _, err) = run(&[
+        "send",
+        "velocity",
+        "0.2",
+        "-0.5",
+        "--timeout",
+        "0.5",
+        "--connect",
+        &ep,
+    ]);
+    assert_eq!(code, Some(2), "{err}");
     let (code, _, err) = run(&["watch", "jionts", "--connect", &ep]);
     assert_eq!(code, Some(1));
     assert!(err.contains("unknown topic"), "{err}");

@@ -2,16 +2,16 @@
 //! `stoch-robot`): it only behaves like one on the wire, through `stoch-protocol`'s types and
 //! codecs. It listens on its own loopback port, subscribes to `cmd/**`, applies valid commands
 //! to its status and publishes `status` on change and at 1 Hz, publishes a `rejected` event for
-//! invalid commands, publishes telemetry frames (joints, cpg, imu at `telemetry_hz`, loop at
-//! 2 Hz, limits at 1 Hz), answers `info`, and holds `stoch/<id>/alive` (declared last, so that
+//! invalid commands, publishes telemetry frames (joints, cpg, imu, odometry at `telemetry_hz`,
+//! loop at 2 Hz, limits at 1 Hz), answers `info`, and holds `stoch/<id>/alive` (declared last, so that
 //! seeing the token means its subscriber is declared).
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use stoch_protocol::{
-    decode_command_at, Command, Event, Format, Info, Keys, LimitsFrame, LoopHealth, Mode,
-    RobotMode, Status, TelemetryKind, WireMessage,
+    decode_command_at, Command, DriveMode, Event, Format, Info, Keys, LimitsFrame, LoopHealth,
+    Mode, OdometryFrame, RobotMode, Status, TelemetryKind, WireMessage,
 };
 use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
@@ -103,7 +103,23 @@ impl FakeRobot {
                                 true
                             }
                             Command::Heartbeat(_) => false,
+                            // Velocity drive mode, as the robot: cmd/velocity enters it, an
+                            // explicit frequency, amplitude or turn leaves it.
+                            Command::Velocity(v) => {
+                                s.drive_mode = DriveMode::Velocity;
+                                s.velocity = Some(v);
+                                true
+                            }
                             ref c => {
+                                if matches!(
+                                    c,
+                                    Command::Frequency(_)
+                                        | Command::Amplitude(_)
+                                        | Command::Turn(_)
+                                ) {
+                                    s.drive_mode = DriveMode::Setpoints;
+                                    s.velocity = None;
+                                }
                                 sp.apply(c);
                                 s.set_setpoints(sp);
                                 true
@@ -167,6 +183,15 @@ impl FakeRobot {
                 put(&s3, k3.telemetry(TelemetryKind::Joints), &joints).await;
                 put(&s3, k3.telemetry(TelemetryKind::Cpg), &cpg).await;
                 put(&s3, k3.telemetry(TelemetryKind::Imu), &imu).await;
+                let odometry = OdometryFrame {
+                    tick,
+                    stamp_ns,
+                    position_m: [0.1 * t, 0.0],
+                    velocity_m_s: [0.1, 0.0],
+                    distance_m: 0.1 * t,
+                    ..OdometryFrame::default()
+                };
+                put(&s3, k3.telemetry(TelemetryKind::Odometry), &odometry).await;
                 if tick % per_second == 0 {
                     let limits = LimitsFrame {
                         tick,

@@ -7,7 +7,8 @@ use stoch_operator::record::{record, RecordOptions};
 use stoch_operator::schemas::json_schema;
 use stoch_operator::watch::{message_json, topic_schema, TOPICS};
 use stoch_protocol::{
-    CpgFrame, Event, EventKind, ImuFrame, JointsFrame, LimitsFrame, LoopHealth, Message, Status,
+    CpgFrame, Event, EventKind, ImuFrame, JointsFrame, LimitsFrame, LoopHealth, Message,
+    OdometryFrame, Status,
 };
 
 use super::common::{operator_session, unique_robot};
@@ -71,9 +72,9 @@ async fn records_an_mcap_with_one_json_channel_per_topic() {
         assert_eq!(counts.get(&key).copied().unwrap_or(0), *n, "{key}");
     }
     // No rate window on the wall clock: what was recorded is checked against the fake's own
-    // tick numbering. Each tick it publishes joints, cpg and imu in that order, loop health on
+    // tick numbering. Each tick it publishes joints, cpg, imu and odometry in that order, loop health on
     // every 10th tick and limits on every 20th; the recording starts and stops between two
-    // puts, so the three per-tick topics differ by at most one frame at each end.
+    // puts, so the four per-tick topics differ by at most one frame at each end.
     let of = |topic: &str| {
         ticks
             .get(&format!("stoch/{id}/{topic}"))
@@ -86,7 +87,7 @@ async fn records_an_mcap_with_one_json_channel_per_topic() {
         joints.windows(2).all(|w| w[1] > w[0]),
         "in tick order: {joints:?}"
     );
-    for topic in ["telemetry/cpg", "telemetry/imu"] {
+    for topic in ["telemetry/cpg", "telemetry/imu", "telemetry/odometry"] {
         let other = of(topic);
         let missing = joints.iter().filter(|t| !other.contains(t)).count();
         let extra = other.iter().filter(|t| !joints.contains(t)).count();
@@ -112,6 +113,7 @@ fn schemas_name_exactly_the_protocols_json_fields() {
         Message::Imu(ImuFrame::default()),
         Message::Limits(LimitsFrame::default()),
         Message::Loop(LoopHealth::default()),
+        Message::Odometry(OdometryFrame::default()),
         Message::Status(Status::default()),
         Message::Event(Event::new(0, 0, EventKind::Notice, "hi")),
     ];

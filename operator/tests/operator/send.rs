@@ -3,8 +3,10 @@
 use std::time::{Duration, Instant};
 
 use stoch_operator::link::FindError;
-use stoch_operator::send::{parse_request, send, Request, SendError, SendOptions, Setting};
-use stoch_protocol::{Command, Gait, Mode};
+use stoch_operator::send::{
+    join_values, parse_request, send, Request, SendError, SendOptions, Setting,
+};
+use stoch_protocol::{Command, Gait, Mode, VelocityCommand};
 
 use super::common::{free_endpoint, operator_session, unique_robot};
 use super::fake_robot::FakeRobot;
@@ -156,6 +158,89 @@ fn local_checks_use_the_protocols_sentences() {
         parse_request(Setting::Mode, "estop", true),
         Ok(Request::Command(Command::Mode(Mode::Estop)))
     );
+}
+
+fn velocity(forward_m_s: f64, yaw_rate_rad_s: f64) -> Command {
+    Command::Velocity(VelocityCommand {
+        forward_m_s,
+        yaw_rate_rad_s,
+    })
+}
+
+#[test]
+fn velocity_takes_two_numbers_checked_like_the_robot() {
+    assert_eq!(
+        parse_request(Setting::Velocity, "0.3 -0.2", true),
+        Ok(Request::Command(velocity(0.3, -0.2)))
+    );
+    let err = parse_request(Setting::Velocity, "0.9 0", true).expect_err("range");
+    assert_eq!(
+        err,
+        "cmd/velocity: forward_m_s 0.9 m/s is out of range; allowed -0.6 to 0.6 m/s"
+    );
+    let err = parse_request(Setting::Velocity, "0 1.5", true).expect_err("range");
+    assert_eq!(
+        err,
+        "cmd/velocity: yaw_rate_rad_s 1.5 rad/s is out of range; allowed -1.0 to 1.0 rad/s"
+    );
+    let err = parse_request(Setting::Velocity, "fast 0", true).expect_err("number");
+    assert_eq!(err, "cmd/velocity: forward_m_s \"fast\" is not a number");
+    let err = parse_request(Setting::Velocity, "0.3", true).expect_err("one number");
+    assert!(err.starts_with("cmd/velocity: takes two numbers"), "{err}");
+    // Out of range goes unchecked with --no-local-check, for the robot to refuse.
+    assert_eq!(
+        parse_request(Setting::Velocity, "0.9 0", false),
+        Ok(Request::Command(velocity(0.9, 0.0)))
+    );
+    let v = |s: &[&str]| s.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        join_values(Setting::Velocity, &v(&["0.3", "0.1"])),
+        Ok("0.3 0.1".into())
+    );
+    let err = join_values(Setting::Velocity, &v(&["0.3"])).expect_err("arity");
+    assert!(
+        err.starts_with("cmd/velocity: takes two numbers") && err.ends_with("1 given"),
+        "{err}"
+    );
+    let err = join_values(Setting::Frequency, &v(&["1", "2"])).expect_err("arity");
+    assert_eq!(err, "cmd/frequency: takes one value; 2 given");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_velocity_is_confirmed_by_the_drive_mode_in_the_status() {
+    let robot = FakeRobot::start(&unique_robot("send-vel")).await;
+    let ep = robot.endpoint.clone();
+    let line = send(&options(&[&ep], None, Setting::Velocity, "0.3 -0.2"))
+        .await
+        .expect("accepted");
+    assert!(
+        line.contains("cmd/velocity 0.3 m/s, -0.2 rad/s in force"),
+        "{line}"
+    );
+    assert!(
+        line.contains("velocity drive 0.30 m/s -0.20 rad/s"),
+        "{line}"
+    );
+    // An explicit frequency puts the robot back in setpoints mode.
+    let line = send(&options(&[&ep], None, Setting::Frequency, "1.5"))
+        .await
+        .expect("frequency");
+    assert!(!line.contains("velocity drive"), "{line}");
+    let mut opts = options(&[&ep], None, Setting::Velocity, "0.9 0");
+    opts.local_check = false;
+    let err = send(&opts).await.expect_err("rejected");
+    assert_eq!(err.exit_code(), 1);
+    assert!(
+        err.to_string().ends_with(
+            "cmd/velocity: forward_m_s 0.9 m/s is out of range; allowed -0.6 to 0.6 m/s"
+        ),
+        "{err}"
+    );
+    assert_eq!(
+        robot.commands(),
+        vec![velocity(0.3, -0.2), Command::Frequency(1.5)]
+    );
+    robot.stop().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

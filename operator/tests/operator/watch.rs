@@ -73,14 +73,15 @@ async fn topic_filter_and_human_lines() {
 
 #[test]
 fn topic_names() {
-    assert_eq!(resolve_topics(&[]).expect("all").len(), 8);
+    assert_eq!(resolve_topics(&[]).expect("all").len(), 9);
     let t =
         |names: &[&str]| resolve_topics(&names.iter().map(|s| s.to_string()).collect::<Vec<_>>());
     assert_eq!(
         t(&["joints", "telemetry/imu", "events"]).expect("ok"),
         ["telemetry/joints", "telemetry/imu", "events"]
     );
-    assert_eq!(t(&["telemetry"]).expect("ok").len(), 6);
+    assert_eq!(t(&["telemetry"]).expect("ok").len(), 7);
+    assert_eq!(t(&["odometry"]).expect("ok"), ["telemetry/odometry"]);
     let err = t(&["jionts"]).expect_err("typo");
     assert!(
         err.to_string().contains("unknown topic \"jionts\""),
