@@ -121,6 +121,7 @@ pub fn launch_with_recorder(
         config.zenoh.json_mirror,
     )
     .map_err(|e| anyhow::anyhow!("cannot declare the robot's zenoh resources: {e}"))?;
+    node.shared.set_velocity_maps(&config.control.velocity);
 
     let mut control = ControlLoop::new(
         controller,

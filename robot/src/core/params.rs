@@ -1,7 +1,7 @@
 //! The configuration resolved once at start-up into what the tick uses directly: radians,
 //! per-channel servo maps, the gait table as an array and the speed envelope.
 
-use super::config::{AttitudeConfig, ConfigError, ControlConfig, GaitConfig};
+use super::config::{AttitudeConfig, ConfigError, ControlConfig, GaitConfig, VelocityConfig};
 use super::cpg::CpgGains;
 use super::gait::{GaitParams, GaitTable};
 use super::geometry::{FootPosition, LegJoints, JOINT_COUNT, LEG_COUNT};
@@ -33,6 +33,8 @@ pub struct ControlParams {
     pub stride_speed_target_rad_s: f64,
     /// `[control.attitude]` as it was given (the loop adds the hip spacing).
     pub attitude: AttitudeConfig,
+    /// `[control.velocity]` as it was given (the loop builds the velocity controller from it).
+    pub velocity: VelocityConfig,
 }
 
 impl ControlParams {
@@ -82,6 +84,7 @@ impl ControlParams {
             envelope,
             stride_speed_target_rad_s: limits.max_speed_rad_s * lim.speed_headroom,
             attitude: config.attitude,
+            velocity: config.velocity.clone(),
         })
     }
 }

@@ -16,7 +16,15 @@ use std::sync::{Mutex, MutexGuard, OnceLock};
 use stoch_protocol::status::{
     ControlCause, Event, EventDetail, EventKind, OperatorChange, RejectReason, Status, Watchdog,
 };
-use stoch_protocol::{decode_command_at, decode_sender, Command, CommandError, Heartbeat};
+use stoch_protocol::{
+    decode_command_at, decode_sender, Command, CommandError, DriveMode, Gait, Heartbeat,
+    VelocityCommand,
+};
+
+/// Which gaits of `config` have a velocity map, in `Gait::ALL` order.
+fn velocity_gaits(config: &crate::core::config::VelocityConfig) -> [bool; Gait::ALL.len()] {
+    Gait::ALL.map(|g| config.maps.contains_key(&g))
+}
 
 pub use super::operators::MAX_OPERATORS;
 
@@ -33,6 +41,8 @@ pub struct NodeState {
     pub pending_events: Vec<Event>,
     pub last_tick: u64,
     rejections: RejectionLimiter,
+    /// Which gaits have a velocity map (accept `cmd/velocity`), in `Gait::ALL` order.
+    velocity_gaits: [bool; Gait::ALL.len()],
 }
 
 /// The part of `status` about authority that, when it changes, makes `status` go out at once.
@@ -71,9 +81,15 @@ impl NodeShared {
                 pending_events: Vec::new(),
                 last_tick: 0,
                 rejections: RejectionLimiter::default(),
+                velocity_gaits: velocity_gaits(&crate::core::config::VelocityConfig::default()),
             }),
             wake: OnceLock::new(),
         }
+    }
+
+    /// Takes which gaits accept `cmd/velocity` from the robot's `[control.velocity]`.
+    pub fn set_velocity_maps(&self, config: &crate::core::config::VelocityConfig) {
+        self.lock().velocity_gaits = velocity_gaits(config);
     }
 
     pub(super) fn set_wake(&self, thread: std::thread::Thread) {
@@ -200,6 +216,15 @@ impl NodeState {
             applied: report.applied,
             operators,
             dropped_events: report.dropped_events,
+            drive_mode: if report.velocity.is_some() {
+                DriveMode::Velocity
+            } else {
+                DriveMode::Setpoints
+            },
+            velocity: report.velocity.map(|v| VelocityCommand {
+                forward_m_s: v.forward_m_s,
+                yaw_rate_rad_s: v.yaw_rate_rad_s,
+            }),
             ..Status::default()
         };
         status.set_setpoints(report.setpoints);
@@ -323,11 +348,74 @@ impl NodeState {
         }
         match &command {
             Command::Mode(mode) => self.desired.mode_requests.push(*mode),
+            Command::Velocity(v) => {
+                let gait = self.desired.setpoints.gait;
+                if !self.velocity_gaits[gait.index()] {
+                    let key = command.kind().suffix();
+                    let message = format!(
+                        "{key}: the {gait} gait has no velocity map; switch to a gait that has \
+                         one ({}) or send frequency, amplitude and turn",
+                        self.velocity_gait_names()
+                    );
+                    let holder = self.control.holder().map(str::to_string);
+                    let who = (sender.as_deref(), holder.as_deref());
+                    return self.reject(now_ns, key, RejectReason::OutOfRange, who, message);
+                }
+                self.desired.velocity = Some(crate::core::velocity::VelocityTarget {
+                    forward_m_s: v.forward_m_s,
+                    yaw_rate_rad_s: v.yaw_rate_rad_s,
+                });
+            }
             setpoint => {
                 self.desired.setpoints.apply(setpoint);
+                self.leave_velocity_if(setpoint);
             }
         }
         self.count_accepted(now_ns);
+    }
+
+    fn velocity_gait_names(&self) -> String {
+        let names: Vec<&str> = Gait::ALL
+            .iter()
+            .filter(|g| self.velocity_gaits[g.index()])
+            .map(|g| g.name())
+            .collect();
+        if names.is_empty() {
+            "none is configured".to_string()
+        } else {
+            names.join(", ")
+        }
+    }
+
+    /// An explicit frequency, amplitude or turn returns to setpoints drive; a switch to a gait
+    /// without a velocity map does too, with a notice.
+    fn leave_velocity_if(&mut self, setpoint: &Command) {
+        if self.desired.velocity.is_none() {
+            return;
+        }
+        match setpoint {
+            Command::Frequency(_) | Command::Amplitude(_) | Command::Turn(_) => {
+                self.desired.velocity = None;
+            }
+            Command::Gait(gait) if !self.velocity_gaits[gait.index()] => {
+                self.desired.velocity = None;
+                let message = format!(
+                    "cmd/gait: the {gait} gait has no velocity map; back to setpoints drive \
+                     (frequency {} Hz, amplitude {}, turn {})",
+                    self.desired.setpoints.frequency_hz,
+                    self.desired.setpoints.amplitude,
+                    self.desired.setpoints.turn
+                );
+                let event = Event::new(
+                    self.last_tick,
+                    monotonic_now_ns(),
+                    EventKind::Notice,
+                    message,
+                );
+                self.push_event(event);
+            }
+            _ => {}
+        }
     }
 
     fn count_accepted(&mut self, now_ns: u64) {

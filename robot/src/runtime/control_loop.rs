@@ -29,6 +29,9 @@ mod odometry_tap;
 // The attitude feedback's input each tick: a child module for the same reason.
 #[path = "attitude_tap.rs"]
 mod attitude_tap;
+// Velocity drive's setpoints each tick: a child module for the same reason.
+#[path = "velocity_tap.rs"]
+mod velocity_tap;
 
 /// An event with the tick and time it happened at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,6 +164,10 @@ pub struct ControlLoop {
     attitude: AttitudeGains,
     /// The leg-length correction the law asked for this tick, m per leg (for telemetry).
     attitude_correction_m: [f64; LEG_COUNT],
+    /// Velocity drive: `cmd/velocity` into frequency, amplitude and turn (velocity_tap.rs).
+    velocity: crate::core::velocity::VelocityController,
+    /// Whether the last tick drove by velocity (entering resets the controller).
+    velocity_active: bool,
 }
 
 fn measured_pose(readings: &SensorReadings) -> Option<Pose> {
@@ -189,6 +196,7 @@ impl ControlLoop {
         let odometry = Odometry::new(params.kinematics, STOCH_HIP_SPACING_M);
         let stance_windows = StanceWindows::new(&params.gaits);
         let attitude = AttitudeGains::new(params, STOCH_HIP_SPACING_M);
+        let velocity = crate::core::velocity::VelocityController::new(&params.velocity);
         if safety.start_mode == stoch_protocol::status::RobotMode::Stand {
             modes.queue_start_request(Mode::Stand);
         }
@@ -212,6 +220,8 @@ impl ControlLoop {
             stance_windows,
             attitude,
             attitude_correction_m: [0.0; LEG_COUNT],
+            velocity,
+            velocity_active: false,
         }
     }
 
@@ -246,6 +256,7 @@ impl ControlLoop {
         self.update_attitude(timing.dt_s);
 
         let desired = self.channels.mailbox.latest();
+        let (setpoints, velocity) = self.drive_setpoints(&desired, timing.dt_s);
         let mut requests = self.mode_requests.take(&desired.mode_requests);
         if requests.is_empty() {
             if let Some(start) = self.modes.take_start_request() {
@@ -268,7 +279,7 @@ impl ControlLoop {
             now_s,
             dt_s: timing.dt_s,
             requests,
-            setpoints: desired.setpoints,
+            setpoints,
             measured,
             watchdog,
             faults: self.faults.active(),
@@ -309,6 +320,7 @@ impl ControlLoop {
             command_received_ns: desired.command_received_ns,
             holder_epoch: desired.holder_epoch,
             dropped_events: self.channels.dropped_events + events.overflow,
+            velocity,
         };
         self.push_record(
             timing.now_ns,

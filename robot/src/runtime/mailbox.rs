@@ -4,6 +4,7 @@
 //! writer, and reading the latest value is a few atomic operations with no allocation.
 
 use super::mode_requests::ModeRequests;
+use crate::core::velocity::VelocityTarget;
 use crate::safety::OperatorToken;
 use stoch_protocol::Setpoints;
 
@@ -27,6 +28,9 @@ pub struct DesiredState {
     /// from arrival to the tick that applies it can be measured.
     pub command_seq: u64,
     pub command_received_ns: u64,
+    /// `cmd/velocity` in force: velocity drive chooses frequency, amplitude and turn (the
+    /// setpoints' own are then unused). `None`: setpoints drive.
+    pub velocity: Option<VelocityTarget>,
 }
 
 /// The network side's end.

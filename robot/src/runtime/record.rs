@@ -27,6 +27,9 @@ pub struct LoopStatus {
     pub holder_epoch: u64,
     /// Loop events dropped since start (a tick's buffer or the event ring was full).
     pub dropped_events: u64,
+    /// The velocity command the loop drove by this tick (`None`: setpoints drive, or the bound
+    /// gait has no velocity map).
+    pub velocity: Option<crate::core::velocity::VelocityTarget>,
 }
 
 /// One tick's telemetry.
