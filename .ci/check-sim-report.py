@@ -19,10 +19,46 @@ BOUND_GALLOP_SPEED_M_S = 0.05
 # Pace walks forward across its 1 to 2.5 Hz band; measured 0.078 to 0.300 m/s with the rocking
 # path, 0.059 m/s the slowest of its one-at-a-time neighbours (SIMULATION.md, section Pace).
 PACE_SPEED_M_S = 0.05
+# Attitude feedback on the 10-degree side slopes: roll, pitch and tilt RMS at most half open
+# loop's at the same setpoints; measured 0.19 to 0.46 (SIMULATION.md, section Attitude feedback).
+SIDE_SLOPE_RATIO = 0.5
+
+
+def check_terrain(runs, summary, check):
+    """The terrain matrix: open loop vs attitude feedback (kind "terrain"). Open-loop runs may
+    fall (that is what the pushes test); the feedback must halve the side slopes' tilt, fall
+    under no more pushes than open loop and under none that open loop survives, and never fall
+    on a terrain without a push."""
+    terrain_runs = [r for r in runs if r["kind"] == "terrain"]
+    if not terrain_runs:
+        check(False, "no terrain runs in the report")
+        return
+    if summary is None:
+        check(False, "no terrain summary in the report")
+        return
+    pairs = {p["terrain"]: p for p in summary["pairs"]}
+    for name in ("side-slope-left", "side-slope-right"):
+        p = pairs.get(name)
+        check(p is not None, f"terrain {name}: no open/feedback pair")
+        if p is None:
+            continue
+        for axis in ("roll", "pitch", "tilt"):
+            ratio = p[f"{axis}_ratio"]
+            check(ratio <= SIDE_SLOPE_RATIO,
+                  f"terrain {name}: {axis} RMS feedback/open {ratio:.2f} > {SIDE_SLOPE_RATIO}")
+    for name, p in pairs.items():
+        if not name.startswith("push"):
+            check(not p["feedback_fell"], f"terrain {name}: fell with attitude feedback")
+    check(summary["push_falls_feedback"] <= summary["push_falls_open"],
+          f"pushes: {summary['push_falls_feedback']} falls with feedback, "
+          f"{summary['push_falls_open']} open loop")
+    check(summary["push_falls_feedback_only"] == 0,
+          f"pushes: {summary['push_falls_feedback_only']} falls with feedback only")
 
 
 def main(path):
-    runs = json.load(open(path))["runs"]
+    report = json.load(open(path))
+    runs = report["runs"]
     failures = []
 
     def check(ok, message):
@@ -35,7 +71,8 @@ def main(path):
                 f"amp {r['amplitude']:+.1f} turn {r['turn']:+.1f}")
 
     for r in runs:
-        check(not r["fell"], f"{label(r)} fell ({r['fall_reason']} at {r['fall_time_s']} s)")
+        # Terrain runs are judged as open/feedback pairs in check_terrain.
+        check(r["kind"] == "terrain" or not r["fell"], f"{label(r)} fell ({r['fall_reason']} at {r['fall_time_s']} s)")
         check(r["peak_commanded_speed_deg_s"] <= SERVO_LIMIT_DEG_S + 1e-6,
               f"{label(r)}: commanded {r['peak_commanded_speed_deg_s']:.0f} deg/s")
         check(not r["faults"], f"{label(r)}: loop faults {r['faults']}")
@@ -80,6 +117,8 @@ def main(path):
     if back:
         check(back["forward_speed_m_s"] < -0.2,
               f"amplitude -1: {back['forward_speed_m_s']:.3f} m/s")
+
+    check_terrain(runs, report.get("terrain"), check)
 
     print(f"{len(runs)} runs checked, {len(failures)} failures")
     for f in failures:

@@ -90,8 +90,8 @@ fn delta_accounts_for_the_offset_the_filter_already_has() {
     let s = sample(-0.04, 0.0);
     let step = gains().step(&s, &offset, &AttitudeMemory::default(), DT_S);
     let (decay, weight) = decay_and_weight();
-    for leg in 0..LEG_COUNT {
-        let after = offset[leg].y_m * decay + step.delta[leg].y_m * weight;
+    for (leg, (o, d)) in offset.iter().zip(step.delta).enumerate() {
+        let after = o.y_m * decay + d.y_m * weight;
         assert!((after + step.correction_m[leg]).abs() < 1e-15, "leg {leg}");
     }
 }
