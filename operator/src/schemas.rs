@@ -113,6 +113,10 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                 ("foot_y_m", legs("foot y after filter and reach clamp, m")),
                 ("foot_target_x_m", legs("desired foot x, m")),
                 ("foot_target_y_m", legs("desired foot y, m")),
+                (
+                    "attitude_correction_m",
+                    legs("leg-length correction the attitude feedback asks for, m (+: extends)"),
+                ),
                 ("reach_clamped", leg_flags("foot pulled back inside reach")),
                 (
                     "speed_scaled",

@@ -80,6 +80,12 @@ pub struct CpgFrame {
     /// the first frame whose `command_seq` counts a command is the tick that applied it.
     pub command_seq: u64,
     pub command_received_ns: u64,
+    /// The leg-length correction the attitude feedback asks for per leg, m (positive: the leg
+    /// extends; docs/control-law.md, section Attitude feedback). 0 with the feedback off or
+    /// outside walk mode. Appended in a later v1 revision (a first-revision postcard reader ignores it; a
+    /// JSON frame without it reads as 0).
+    #[serde(default)]
+    pub attitude_correction_m: [f64; 4],
 }
 
 /// `telemetry/imu`, every tick.

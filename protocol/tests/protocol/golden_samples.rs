@@ -46,6 +46,7 @@ pub fn cpg() -> CpgFrame {
         speed_scaled: [false, true, true, false],
         command_seq: 5,
         command_received_ns: 6,
+        attitude_correction_m: [0.0078125, -0.0078125, 0.015625, -0.015625],
     }
 }
 

@@ -56,26 +56,30 @@ pub fn cpg() -> impl Strategy<Value = CpgFrame> {
         prop::array::uniform4(any::<bool>()),
         any::<u64>(),
         any::<u64>(),
+        f4(),
     );
     (head, arrays, flags).prop_map(
-        |((tick, stamp_ns, gait, w, wd, a), (p, o, t, x, y, tx, ty), (rc, ss, cs, cr))| CpgFrame {
-            tick,
-            stamp_ns,
-            gait,
-            omega_rad_s: w,
-            omega_desired_rad_s: wd,
-            amplitude: a,
-            phase_rad: p,
-            offset_rad: o,
-            turn_alpha: t,
-            foot_x_m: x,
-            foot_y_m: y,
-            foot_target_x_m: tx,
-            foot_target_y_m: ty,
-            reach_clamped: rc,
-            speed_scaled: ss,
-            command_seq: cs,
-            command_received_ns: cr,
+        |((tick, stamp_ns, gait, w, wd, a), (p, o, t, x, y, tx, ty), (rc, ss, cs, cr, ac))| {
+            CpgFrame {
+                tick,
+                stamp_ns,
+                gait,
+                omega_rad_s: w,
+                omega_desired_rad_s: wd,
+                amplitude: a,
+                phase_rad: p,
+                offset_rad: o,
+                turn_alpha: t,
+                foot_x_m: x,
+                foot_y_m: y,
+                foot_target_x_m: tx,
+                foot_target_y_m: ty,
+                reach_clamped: rc,
+                speed_scaled: ss,
+                command_seq: cs,
+                command_received_ns: cr,
+                attitude_correction_m: ac,
+            }
         },
     )
 }

@@ -482,6 +482,11 @@ impl ControlLoop {
             0.0
         };
         cpg.amplitude = out.setpoints.amplitude;
+        cpg.attitude_correction_m = if walking {
+            self.attitude_correction_m
+        } else {
+            [0.0; LEG_COUNT]
+        };
         let kin = &self.controller.params().kinematics;
         let pose_now = self
             .last_commanded
