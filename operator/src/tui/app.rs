@@ -10,7 +10,7 @@ use ratatui::crossterm::event::KeyEvent;
 use stoch_protocol::Gait;
 use stoch_protocol::{
     range, Command, CommandKind, CpgFrame, Event, EventKind, ImuFrame, JointsFrame, LimitsFrame,
-    LoopHealth, Message, Mode, Setpoints, Status,
+    LoopHealth, Message, Mode, OdometryFrame, Setpoints, Status,
 };
 
 use super::authority::Control;
@@ -19,6 +19,7 @@ use super::keys::{self, action_for, Action};
 use super::lane::Published;
 use super::outbox::{HeartbeatClock, Outbox};
 use super::ring::Ring;
+use super::velocity::VelocityDrive;
 use crate::gamepad::{PadControl, PadState};
 
 /// How far back the plots look.
@@ -139,6 +140,10 @@ pub struct App {
     pub imu: Option<ImuFrame>,
     pub limits: Option<LimitsFrame>,
     pub loop_health: Option<LoopHealth>,
+    /// The robot's own estimate of its motion (`telemetry/odometry`).
+    pub odometry: Option<OdometryFrame>,
+    /// Velocity drive mode (key `v`) and the velocity asked for.
+    pub velocity: VelocityDrive,
     pub joint_history: Ring<JointSample>,
     /// Foot (x, y) per leg, after the filter.
     pub foot_history: Ring<[(f64, f64); 4]>,
@@ -189,6 +194,8 @@ impl App {
             imu: None,
             limits: None,
             loop_health: None,
+            odometry: None,
+            velocity: VelocityDrive::default(),
             joint_history: Ring::new(RING, GAP),
             foot_history: Ring::new(RING, GAP),
             target_history: Ring::new(RING, GAP),
@@ -212,6 +219,7 @@ impl App {
     pub fn apply(&mut self, event: AppEvent) -> Vec<Effect> {
         match event {
             AppEvent::Key(key) => match action_for(key, self.selector.is_some()) {
+                Some(action) if self.velocity.active => self.act(keys::in_velocity_mode(action)),
                 Some(action) => self.act(action),
                 None => Vec::new(),
             },
@@ -350,13 +358,20 @@ impl App {
                 telemetry(&mut self.link);
                 self.body.push(at, b);
             }
-            Message::Command(_) | Message::Info(_) | Message::Odometry(_) => {}
+            Message::Odometry(o) => {
+                telemetry(&mut self.link);
+                self.odometry = Some(o);
+            }
+            Message::Command(_) | Message::Info(_) => {}
         }
     }
 
     fn on_event(&mut self, event: Event, at: Duration) {
         self.control_from_event(&event);
         if event.kind == EventKind::Rejected && self.rejection_is_ours(&event) {
+            if event.key.as_deref() == Some("cmd/velocity") {
+                self.velocity_refused();
+            }
             // What was asked for did not happen: show what is in force again.
             if let (Some(asked), Some(status)) = (self.asked.as_mut(), self.status.as_ref()) {
                 let in_force = status.setpoints();
@@ -379,7 +394,7 @@ impl App {
     }
 
     /// The setpoints the next step starts from.
-    fn base(&self) -> Setpoints {
+    pub(super) fn base(&self) -> Setpoints {
         self.asked
             .or_else(|| self.status.as_ref().map(Status::setpoints))
             .unwrap_or_default()
@@ -442,6 +457,10 @@ impl App {
                 self.asked_mode = Some(m);
                 Command::Mode(m)
             }
+            Action::ToggleVelocity => return self.toggle_velocity(),
+            Action::Forward(n) => return self.velocity_step(n, 0),
+            Action::YawRate(n) => return self.velocity_step(0, n),
+            Action::SetVelocity(v) => return self.set_velocity(v),
             Action::TakeControl if self.robot.is_some() => self.take_control(),
             Action::TakeControl => {
                 self.log_local(self.no_robot_yet());
@@ -494,6 +513,12 @@ impl App {
         if !matches!(command.kind(), CommandKind::Mode | CommandKind::TakeControl) {
             self.asked = Some(sp);
         }
+        self.leave_velocity_for(&command);
+        self.send_command(command)
+    }
+
+    /// Queues `command` for the driven robot (or says why there is none).
+    pub(super) fn send_command(&mut self, command: Command) -> Vec<Effect> {
         let Some(robot) = self.robot.clone() else {
             self.log_local(self.no_robot_yet());
             return Vec::new();

@@ -2,7 +2,7 @@
 //! publish.
 
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
-use stoch_protocol::{Gait, Mode};
+use stoch_protocol::{Gait, Mode, VelocityCommand};
 
 /// Frequency step per Up/Down, Hz.
 pub const FREQUENCY_STEP: f64 = 0.1;
@@ -30,6 +30,14 @@ pub enum Action {
     SetAmplitude(f64),
     SetFrequencyHz(f64),
     SetTurn(f64),
+    /// Enter or leave velocity drive mode (`v`).
+    ToggleVelocity,
+    /// Velocity mode: +1 or -1 forward speed steps (Up/Down).
+    Forward(i8),
+    /// Velocity mode: +1 or -1 yaw rate steps; +1 (Left) turns left.
+    YawRate(i8),
+    /// Velocity mode: an absolute velocity from the gamepad's sticks.
+    SetVelocity(VelocityCommand),
     Quit,
     /// Show the next leg's joints in the joint plot.
     NextLeg,
@@ -85,9 +93,19 @@ pub fn action_for(key: KeyEvent, selector_open: bool) -> Option<Action> {
         KeyCode::Tab => Action::NextLeg,
         KeyCode::Char('o') => Action::ToggleSelector,
         KeyCode::Char('t') => Action::TakeControl,
+        KeyCode::Char('v') => Action::ToggleVelocity,
         KeyCode::Char('Z') => Action::FreezeForTest,
         _ => return None,
     })
+}
+
+/// In velocity mode the arrows set speed and yaw rate instead of frequency and turn.
+pub fn in_velocity_mode(action: Action) -> Action {
+    match action {
+        Action::Frequency(n) => Action::Forward(n),
+        Action::Turn(n) => Action::YawRate(n),
+        other => other,
+    }
 }
 
 /// `value + steps × step`, rounded to the step's grid and clamped to `[min, max]`.
@@ -98,8 +116,11 @@ pub fn step(value: f64, steps: i8, step: f64, min: f64, max: f64) -> f64 {
     cleaned.clamp(min, max)
 }
 
+/// The help bar's entries in velocity mode, where the arrows differ: (keys, what they do).
+pub const HELP_VELOCITY_ARROWS: [(&str, &str); 2] = [("Up/Down", "speed"), ("Left/Right", "yaw")];
+
 /// The help bar's entries: (keys, what they do).
-pub const HELP: [(&str, &str); 15] = [
+pub const HELP: [(&str, &str); 16] = [
     ("1-8", "gait"),
     ("Up/Down", "freq"),
     ("Left/Right", "turn"),
@@ -113,6 +134,7 @@ pub const HELP: [(&str, &str); 15] = [
     ("R", "reset"),
     ("Tab", "leg"),
     ("t", "take control"),
+    ("v", "velocity mode"),
     ("o", "robots"),
     ("q", "quit"),
 ];

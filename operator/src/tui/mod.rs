@@ -14,6 +14,8 @@ pub mod plots;
 pub mod render;
 pub mod ring;
 pub mod shell;
+pub mod velocity;
+pub mod velocity_panel;
 
 use anyhow::{anyhow, Result};
 

@@ -11,7 +11,7 @@ use stoch_protocol::{EventKind, Joint, Setpoints};
 
 use super::app::{App, LogSource, STALE_AFTER};
 use super::body_panel;
-use super::keys::HELP;
+use super::keys::{HELP, HELP_VELOCITY_ARROWS};
 use super::plots;
 
 /// Below this the dashboard shows only a "terminal too small" message.
@@ -230,6 +230,10 @@ fn block(title: &str) -> Block<'_> {
 }
 
 fn render_setpoints(app: &App, frame: &mut Frame, area: Rect) {
+    if app.shows_velocity() {
+        super::velocity_panel::render_velocity(app, frame, area);
+        return;
+    }
     let force = app.status.as_ref().map(|s| s.setpoints());
     let asked = app.asked;
     let field = |f: fn(&Setpoints) -> String| -> (String, String) {
@@ -388,7 +392,20 @@ fn render_log(app: &App, frame: &mut Frame, area: Rect) {
 
 /// The help bar, wrapped at whole entries to `width`.
 pub fn help_lines(width: u16) -> Vec<Line<'static>> {
-    let keys = HELP.map(|(k, w)| (k.to_string(), w.to_string()));
+    help_lines_in(false, width)
+}
+
+/// The help bar in setpoints or (`velocity`) velocity mode, where the arrows set speed and yaw
+/// rate and `v` goes back.
+pub fn help_lines_in(velocity: bool, width: u16) -> Vec<Line<'static>> {
+    let keys = HELP.map(|(k, w)| {
+        let what = match HELP_VELOCITY_ARROWS.iter().find(|(vk, _)| *vk == k) {
+            Some((_, vw)) if velocity => vw,
+            _ if velocity && k == "v" => "setpoints mode",
+            _ => w,
+        };
+        (k.to_string(), what.to_string())
+    });
     let mut lines = Vec::new();
     wrap_entries(&mut lines, &keys, width);
     lines
@@ -397,7 +414,7 @@ pub fn help_lines(width: u16) -> Vec<Line<'static>> {
 /// The help bar of `app`: the keys, then, while a gamepad is connected, its mapping (from the
 /// configuration) on lines of its own.
 pub fn help_lines_for(app: &App, width: u16) -> Vec<Line<'static>> {
-    let mut lines = help_lines(width);
+    let mut lines = help_lines_in(app.velocity.active, width);
     if app.gamepad.connected() {
         let mut entries = vec![("pad".to_string(), String::new())];
         entries.extend(app.gamepad.config.help());

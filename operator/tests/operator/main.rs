@@ -26,4 +26,5 @@ mod reducer;
 mod render;
 mod send;
 mod session;
+mod velocity;
 mod watch;
