@@ -23,7 +23,8 @@ pub enum TurnStick {
 }
 
 /// What a button does. In the file: `walk`, `stand`, `sit`, `relax`, `estop`, `reset`,
-/// `next-gait`, `previous-gait`, `height-up`, `height-down`, or `gait:<name>` (e.g. `gait:trot`).
+/// `next-gait`, `previous-gait`, `height-up`, `height-down`, `velocity-mode`, or `gait:<name>`
+/// (e.g. `gait:trot`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum PadAction {
@@ -33,6 +34,8 @@ pub enum PadAction {
     GaitStep(i8),
     /// +1 or -1 height steps (as PageUp/PageDown).
     Height(i8),
+    /// Velocity drive mode on or off (as the `v` key): the sticks then set speed and yaw rate.
+    ToggleVelocity,
 }
 
 impl PadAction {
@@ -46,12 +49,13 @@ impl PadAction {
             PadAction::GaitStep(_) => "prev gait".to_string(),
             PadAction::Height(1) => "height+".to_string(),
             PadAction::Height(_) => "height-".to_string(),
+            PadAction::ToggleVelocity => "velocity mode".to_string(),
         }
     }
 }
 
 const ACTION_WORDS: &str = "walk, stand, sit, relax, estop, reset, next-gait, previous-gait, \
-                            height-up, height-down, gait:<name>";
+                            height-up, height-down, velocity-mode, gait:<name>";
 
 impl FromStr for PadAction {
     type Err = String;
@@ -66,6 +70,7 @@ impl FromStr for PadAction {
             "previous-gait" => PadAction::GaitStep(-1),
             "height-up" => PadAction::Height(1),
             "height-down" => PadAction::Height(-1),
+            "velocity-mode" => PadAction::ToggleVelocity,
             _ => match Mode::from_str(s) {
                 Ok(m) => PadAction::Mode(m),
                 Err(_) => return Err(format!("unknown action \"{s}\"; allowed: {ACTION_WORDS}")),
@@ -90,6 +95,7 @@ impl fmt::Display for PadAction {
             PadAction::GaitStep(_) => f.write_str("previous-gait"),
             PadAction::Height(1) => f.write_str("height-up"),
             PadAction::Height(_) => f.write_str("height-down"),
+            PadAction::ToggleVelocity => f.write_str("velocity-mode"),
         }
     }
 }
@@ -118,6 +124,12 @@ pub struct GamepadConfig {
     pub max_amplitude: f64,
     /// Turn at full sideways travel, 0 to 1.
     pub max_turn: f64,
+    /// Velocity drive mode: forward speed at full forward (or back) travel of the left stick,
+    /// m/s, 0 to 0.6 (the wire's maximum).
+    pub max_forward_m_s: f64,
+    /// Velocity drive mode: yaw rate at full sideways travel of the turning stick, rad/s, 0 to
+    /// 1.0 (the wire's maximum); right is negative.
+    pub max_yaw_rate_rad_s: f64,
     /// Shortest time between two stick commands of one setpoint, 20 to 1000 ms: a thumb moving
     /// the stick would otherwise send a command per gamepad event. Letting go of the stick is
     /// sent at once.
@@ -143,6 +155,7 @@ impl Default for GamepadConfig {
             (Button::RightBumper, PadAction::GaitStep(1)),
             (Button::DpadUp, PadAction::Height(1)),
             (Button::DpadDown, PadAction::Height(-1)),
+            (Button::LeftTrigger, PadAction::ToggleVelocity),
         ];
         GamepadConfig {
             enabled: true,
@@ -151,6 +164,8 @@ impl Default for GamepadConfig {
             frequency_range_hz: [1.0, 2.5],
             max_amplitude: 1.0,
             max_turn: 1.0,
+            max_forward_m_s: *range::VELOCITY_FORWARD_M_S.end(),
+            max_yaw_rate_rad_s: *range::VELOCITY_YAW_RATE_RAD_S.end(),
             update_interval_ms: 100,
             stale_after_ms: 500,
             buttons: buttons.into_iter().collect(),
@@ -189,6 +204,20 @@ impl GamepadConfig {
             "",
         )?;
         check("max_turn", self.max_turn, 0.0, *range::TURN.end(), "")?;
+        check(
+            "max_forward_m_s",
+            self.max_forward_m_s,
+            0.0,
+            *range::VELOCITY_FORWARD_M_S.end(),
+            " m/s",
+        )?;
+        check(
+            "max_yaw_rate_rad_s",
+            self.max_yaw_rate_rad_s,
+            0.0,
+            *range::VELOCITY_YAW_RATE_RAD_S.end(),
+            " rad/s",
+        )?;
         check(
             "update_interval_ms",
             self.update_interval_ms as f64,

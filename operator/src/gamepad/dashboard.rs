@@ -11,7 +11,9 @@ use std::time::Duration;
 use stoch_protocol::{Mode, RobotMode};
 
 use super::config::{GamepadConfig, PadAction};
-use super::mapping::{map, stick_targets, PadIntent, StickLimiter, StickSetpoint};
+use super::mapping::{
+    map, stick_targets, velocity_target, PadIntent, StickLimiter, StickSetpoint, VelocityLimiter,
+};
 use super::PadState;
 use crate::tui::app::{App, Effect};
 use crate::tui::keys::Action;
@@ -25,6 +27,10 @@ pub struct PadControl {
     /// When the last report of a connected pad arrived (dashboard clock).
     pub last_report: Option<Duration>,
     limiter: StickLimiter,
+    velocity_limiter: VelocityLimiter,
+    /// The drive mode the limiters' memory is for: a change of mode (the button, or `v`)
+    /// starts both from rest again.
+    velocity_mode: bool,
 }
 
 impl PadControl {
@@ -96,6 +102,24 @@ impl App {
         if !self.gamepad.state.connected || self.outbox.stalled(self.now) {
             return Vec::new();
         }
+        if self.gamepad.velocity_mode != self.velocity.active {
+            self.gamepad.velocity_mode = self.velocity.active;
+            self.gamepad.limiter.reset();
+            self.gamepad.velocity_limiter.reset();
+        }
+        if self.velocity.active {
+            let target = velocity_target(&self.gamepad.config, &self.gamepad.state);
+            let now = self.now;
+            let PadControl {
+                config,
+                velocity_limiter,
+                ..
+            } = &mut self.gamepad;
+            return match velocity_limiter.admit(config, target, now) {
+                Some(v) => self.act(Action::SetVelocity(v)),
+                None => Vec::new(),
+            };
+        }
         let targets = stick_targets(&self.gamepad.config, &self.gamepad.state);
         let now = self.now;
         let PadControl {
@@ -112,6 +136,7 @@ impl App {
         self.gamepad.state = PadState::DISCONNECTED;
         self.gamepad.last_report = None;
         self.gamepad.limiter.reset();
+        self.gamepad.velocity_limiter.reset();
         if !self.walking_or_about_to() {
             return Vec::new();
         }
@@ -126,6 +151,7 @@ fn button_action(a: PadAction) -> Action {
         PadAction::Gait(g) => Action::Gait(g),
         PadAction::GaitStep(n) => Action::GaitStep(n),
         PadAction::Height(n) => Action::Height(n),
+        PadAction::ToggleVelocity => Action::ToggleVelocity,
     }
 }
 

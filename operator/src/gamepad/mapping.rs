@@ -1,11 +1,12 @@
 //! Gamepad state → dashboard actions, pure: [`map`] turns button presses and the loss of the pad
 //! into intents, [`stick_targets`] turns the sticks into setpoints, and [`StickLimiter`] decides
 //! which stick setpoints are worth a command (on a grid, with hysteresis, at a bounded rate),
-//! with the time passed in. Nothing here does I/O or reads a clock.
+//! with the time passed in. In velocity drive mode [`velocity_target`] and [`VelocityLimiter`]
+//! do the same for the one `cmd/velocity`. Nothing here does I/O or reads a clock.
 
 use std::time::Duration;
 
-use stoch_protocol::{range, Mode};
+use stoch_protocol::{range, Mode, VelocityCommand};
 
 use super::config::{GamepadConfig, PadAction, TurnStick};
 use super::{Button, Buttons, PadState};
@@ -15,6 +16,10 @@ use super::{Button, Buttons, PadState};
 pub const STICK_STEP: f64 = 0.05;
 /// Grid of the stick frequency, Hz.
 pub const STICK_FREQUENCY_STEP_HZ: f64 = 0.05;
+/// Grid of the stick forward speed in velocity drive mode, m/s (the keys step 0.05).
+pub const STICK_FORWARD_STEP_M_S: f64 = 0.02;
+/// Grid of the stick yaw rate in velocity drive mode, rad/s (the keys step 0.1).
+pub const STICK_YAW_RATE_STEP_RAD_S: f64 = 0.05;
 /// A stick value must move this many grid steps from the value last sent before it is sent
 /// again (except back to rest, or to full travel): a stick hovering on a grid line would
 /// otherwise flip between two values.
@@ -128,6 +133,30 @@ pub fn stick_targets(config: &GamepadConfig, state: &PadState) -> StickTargets {
     }
 }
 
+/// The velocity the sticks ask for in velocity drive mode: forward/back of the left stick is the
+/// forward speed (full travel is `max_forward_m_s`, pulled back walks backwards), the configured
+/// turning stick's sideways axis the yaw rate (full travel is `max_yaw_rate_rad_s`; right is
+/// negative, as on the wire). Dead zone as for [`stick_targets`]; clamped to the wire's ranges.
+pub fn velocity_target(config: &GamepadConfig, state: &PadState) -> VelocityCommand {
+    let forward = shape(state.left_y, config.dead_zone);
+    let sideways = match config.turn_stick {
+        TurnStick::Right => state.right_x,
+        TurnStick::Left => state.left_x,
+    };
+    let right = shape(sideways, config.dead_zone);
+    VelocityCommand {
+        forward_m_s: clamp_to(
+            forward * config.max_forward_m_s,
+            range::VELOCITY_FORWARD_M_S,
+        ),
+        yaw_rate_rad_s: clamp_to(
+            -right * config.max_yaw_rate_rad_s,
+            range::VELOCITY_YAW_RATE_RAD_S,
+        ),
+    }
+    .without_negative_zero()
+}
+
 /// One setpoint's memory: what the stick last sent, and when.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Channel {
@@ -148,6 +177,19 @@ impl Channel {
         now: Duration,
         every: Duration,
     ) -> Option<f64> {
+        let (value, at_rest) = self.worth_sending(raw, rest, step, ends)?;
+        let too_soon = self.at.is_some_and(|t| now.saturating_sub(t) < every);
+        if too_soon && !at_rest {
+            return None;
+        }
+        self.sent = Some(value);
+        self.at = Some(now);
+        Some(value)
+    }
+
+    /// The value `raw` stands for, and whether it is the rest value, if it is worth a command
+    /// (the rate limit aside): on the grid, past the hysteresis, not what was last sent.
+    fn worth_sending(&self, raw: f64, rest: f64, step: f64, ends: [f64; 2]) -> Option<(f64, bool)> {
         let same = |a: f64, b: f64| (a - b).abs() < 1e-9;
         let value = if same(raw, rest) {
             rest
@@ -166,13 +208,66 @@ impl Channel {
             }
             None => {}
         }
+        Some((value, at_rest))
+    }
+}
+
+/// Decides when the sticks' velocity becomes a `cmd/velocity`: each axis on its grid with the
+/// same hysteresis as the setpoints, a command when either axis is worth one (carrying both),
+/// at most one per `update_interval_ms`, letting go of both (zero) at once, and nothing for
+/// sticks that have stayed at rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VelocityLimiter {
+    forward: Channel,
+    yaw: Channel,
+    at: Option<Duration>,
+}
+
+impl VelocityLimiter {
+    /// Forgets what was sent (the pad went away, or the drive mode changed).
+    pub fn reset(&mut self) {
+        *self = VelocityLimiter::default();
+    }
+
+    /// The velocity to send for `target` at `now`, if any; one held back by the rate limit is
+    /// sent by a later call once the interval has passed.
+    pub fn admit(
+        &mut self,
+        config: &GamepadConfig,
+        target: VelocityCommand,
+        now: Duration,
+    ) -> Option<VelocityCommand> {
+        let f = config.max_forward_m_s;
+        let y = config.max_yaw_rate_rad_s;
+        let forward =
+            self.forward
+                .worth_sending(target.forward_m_s, 0.0, STICK_FORWARD_STEP_M_S, [-f, f]);
+        let yaw = self.yaw.worth_sending(
+            target.yaw_rate_rad_s,
+            0.0,
+            STICK_YAW_RATE_STEP_RAD_S,
+            [-y, y],
+        );
+        if forward.is_none() && yaw.is_none() {
+            return None;
+        }
+        let value =
+            |new: Option<(f64, bool)>, c: &Channel| new.map_or(c.sent.unwrap_or(0.0), |(v, _)| v);
+        let command = VelocityCommand {
+            forward_m_s: value(forward, &self.forward),
+            yaw_rate_rad_s: value(yaw, &self.yaw),
+        }
+        .without_negative_zero();
+        let at_rest = command == VelocityCommand::ZERO;
+        let every = Duration::from_millis(config.update_interval_ms);
         let too_soon = self.at.is_some_and(|t| now.saturating_sub(t) < every);
         if too_soon && !at_rest {
             return None;
         }
-        self.sent = Some(value);
+        self.forward.sent = Some(command.forward_m_s);
+        self.yaw.sent = Some(command.yaw_rate_rad_s);
         self.at = Some(now);
-        Some(value)
+        Some(command)
     }
 }
 

@@ -17,7 +17,10 @@ use serde::{Deserialize, Serialize};
 
 pub use config::{GamepadConfig, PadAction, TurnStick};
 pub use dashboard::PadControl;
-pub use mapping::{map, stick_targets, PadIntent, StickLimiter, StickSetpoint, StickTargets};
+pub use mapping::{
+    map, stick_targets, velocity_target, PadIntent, StickLimiter, StickSetpoint, StickTargets,
+    VelocityLimiter,
+};
 
 /// The buttons the mapping knows, named by position (as gilrs and SDL do), not by the letters
 /// printed on one brand's pad: `south` is A on an Xbox pad and Cross on a PlayStation one.

@@ -13,6 +13,7 @@ mod fixture;
 mod foxglove;
 mod gamepad;
 mod gamepad_reducer;
+mod gamepad_velocity;
 mod heartbeat;
 // These two start the real robot in-process, which only the `demo` feature links.
 #[cfg(feature = "demo")]
