@@ -90,7 +90,7 @@ fn raw_command(payload: &[u8]) -> Result<Command, String> {
         .find(|k| k.name() == raw.key && *k != CommandKind::Heartbeat)
         .ok_or_else(|| {
             format!(
-                "{COMMAND_TOPIC}: unknown key {:?}; one of gait, frequency, amplitude, turn, height, mode",
+                "{COMMAND_TOPIC}: unknown key {:?}; one of gait, frequency, amplitude, turn, height, mode, velocity",
                 raw.key
             )
         })?;
