@@ -4,8 +4,10 @@
 It subscribes to ``stoch/<id>/json/telemetry/**``, ``stoch/<id>/json/status`` and
 ``stoch/<id>/json/events``, checks the JSON shape of every message it receives, sends two JSON
 commands (``cmd/frequency`` ``1.5`` and ``cmd/gait`` ``"walk"``, encoding application/json) and
-waits until the robot's status shows both in force. It stops as soon as the commands are in
-force and every telemetry kind was seen, or gives up after ``--seconds``.
+waits until the robot's status shows both in force; then sends ``cmd/gait`` ``"trot"`` (a gait
+with a velocity map) and ``cmd/velocity`` ``{"forward_m_s": 0.2, "yaw_rate_rad_s": 0.0}`` and
+waits until the status shows ``drive_mode: velocity`` with that velocity. It stops as soon as
+both are in force and every telemetry kind was seen, or gives up after ``--seconds``.
 
 Exit codes: 0 with one summary line; 1 when a message has the wrong shape or the robot
 rejected a command; 2 when no robot answered; 3 when the commands were not in force in time.
@@ -29,6 +31,11 @@ JOINT_FIELDS = ("target_rad", "commanded_rad", "measured_rad", "pulse_us")
 CPG_LEG_FIELDS = ("phase_rad", "offset_rad", "turn_alpha", "foot_x_m", "foot_y_m")
 STATUS_NUMBERS = ("frequency_hz", "amplitude", "turn", "height_m")
 COMMANDS = (("frequency", 1.5, "frequency_hz"), ("gait", "walk", "gait"))
+VELOCITY = {"forward_m_s": 0.2, "yaw_rate_rad_s": 0.0}
+# Sent after COMMANDS are in force: the gait first, as only a gait with a velocity map takes
+# cmd/velocity (cmd/gait keeps the drive mode).
+VELOCITY_COMMANDS = (("gait", "trot"), ("velocity", VELOCITY))
+DRIVE_MODES = {"setpoints", "velocity"}
 
 
 class ShapeError(Exception):
@@ -83,6 +90,12 @@ def check_status(msg):
     need(isinstance(faults, list) and all(isinstance(f, str) for f in faults),
          "`faults` is not an array of strings")
     need(isinstance(msg.get("watchdog"), str), "`watchdog` is not a string")
+    need(msg.get("drive_mode") in DRIVE_MODES,
+         f"`drive_mode` {msg.get('drive_mode')!r} is not one of {sorted(DRIVE_MODES)}")
+    velocity = msg.get("velocity", "absent")
+    need(velocity is None or isinstance(velocity, dict), "`velocity` is not an object or null")
+    if isinstance(velocity, dict):
+        check_numbers(velocity, tuple(VELOCITY), "velocity.")
 
 
 def check_body(msg):
@@ -169,32 +182,48 @@ class Checker:
         self.counts = {}
         self.sent_at = None
         self.in_force_after = None
+        self.velocity_sent_at = None
+        self.velocity_in_force_after = None
 
     def take(self, sample):
         key, encoding, payload = sample
         suffix, msg = validate(self.prefix, key, encoding, payload)
         self.counts[suffix] = self.counts.get(suffix, 0) + 1
         if suffix == "events" and msg["kind"] == "rejected" and self.sent_at is not None:
-            if msg.get("key") in {f"cmd/{name}" for name, _, _ in COMMANDS}:
+            ours = {f"cmd/{name}" for name, _, _ in COMMANDS}
+            ours |= {f"cmd/{name}" for name, _ in VELOCITY_COMMANDS}
+            if msg.get("key") in ours:
                 raise ShapeError(f"the robot rejected a command: {msg['message']}")
         if suffix == "status" and self.sent_at is not None and self.in_force_after is None:
             if all(msg[field] == value for _, value, field in COMMANDS):
                 self.in_force_after = time.monotonic() - self.sent_at
+        if (suffix == "status" and self.velocity_sent_at is not None
+                and self.velocity_in_force_after is None and velocity_in_force(msg)):
+            self.velocity_in_force_after = time.monotonic() - self.velocity_sent_at
 
     def done(self):
         seen_all = all(self.counts.get(f"telemetry/{k}") for k in TELEMETRY)
-        return self.in_force_after is not None and seen_all
+        return self.velocity_in_force_after is not None and seen_all
 
     def summary(self, robot):
         telemetry = ", ".join(f"{k} {self.counts.get('telemetry/' + k, 0)}" for k in TELEMETRY)
         return (f"ok: robot {robot}: JSON shapes valid in {sum(self.counts.values())} messages "
                 f"({telemetry}, status {self.counts.get('status', 0)}, "
                 f"events {self.counts.get('events', 0)}); cmd/frequency 1.5 and cmd/gait walk "
-                f"in force {self.in_force_after:.2f} s after sending")
+                f"in force {self.in_force_after:.2f} s after sending; cmd/velocity "
+                f"{VELOCITY['forward_m_s']} m/s {VELOCITY['yaw_rate_rad_s']} rad/s in force "
+                f"(drive_mode velocity) {self.velocity_in_force_after:.2f} s after sending")
 
 
-def send_commands(session, robot):
-    for name, value, _ in COMMANDS:
+def velocity_in_force(status):
+    """The status shows velocity drive tracking VELOCITY, on the gait sent with it."""
+    velocity = status.get("velocity") or {}
+    return (status.get("drive_mode") == "velocity" and status.get("gait") == "trot"
+            and all(abs(velocity.get(k, float("nan")) - v) <= 1e-9 for k, v in VELOCITY.items()))
+
+
+def send_commands(session, robot, commands):
+    for name, value in commands:
         session.put(f"stoch/{robot}/cmd/{name}", json.dumps(value),
                     encoding=zenoh.Encoding.APPLICATION_JSON)
 
@@ -220,8 +249,11 @@ def run(args):
             except queue.Empty:
                 break
             if checker.sent_at is None and checker.counts.get("status"):
-                send_commands(session, args.robot)
+                send_commands(session, args.robot, [(name, value) for name, value, _ in COMMANDS])
                 checker.sent_at = time.monotonic()
+            if checker.in_force_after is not None and checker.velocity_sent_at is None:
+                send_commands(session, args.robot, VELOCITY_COMMANDS)
+                checker.velocity_sent_at = time.monotonic()
         for subscriber in subscribers:
             subscriber.undeclare()
     return checker
@@ -252,8 +284,12 @@ def main():
         return 2
     if not checker.done():
         missing = [k for k in TELEMETRY if not checker.counts.get(f"telemetry/{k}")]
-        what = "the commands were not in force" if checker.in_force_after is None else \
-            f"no {', '.join(missing)} telemetry arrived"
+        if checker.in_force_after is None:
+            what = "the commands were not in force"
+        elif checker.velocity_in_force_after is None:
+            what = "cmd/velocity was not in force (no status with drive_mode velocity)"
+        else:
+            what = f"no {', '.join(missing)} telemetry arrived"
         print(f"stoch_client: robot {args.robot}: {what} within {args.seconds} s", file=sys.stderr)
         return 3
     print(checker.summary(args.robot))

@@ -20,7 +20,7 @@ GOOD = {
                            "distance_m": 1.61, "stance": [True, False, False, True]},
     "status": {"tick": 1, "stamp_ns": 2, "mode": "walk", "gait": "trot", "frequency_hz": 2,
                "amplitude": 1.0, "turn": 0.0, "height_m": 0.2, "faults": ["imu-lost"],
-               "watchdog": "ok"},
+               "watchdog": "ok", "drive_mode": "setpoints", "velocity": None},
     "events": {"tick": 1, "stamp_ns": 2, "kind": "rejected", "message": "no", "key": "cmd/turn"},
 }
 
@@ -53,12 +53,25 @@ class Shapes(unittest.TestCase):
             ("status", changed("status", faults="imu-lost"), "faults"),
             ("status", changed("status", watchdog=None), "watchdog"),
             ("status", changed("status", height_m="0.2"), "height_m"),
+            ("status", changed("status", drive_mode="speed"), "drive_mode"),
+            ("status", changed("status", velocity=[0.2, 0.0]), "velocity"),
+            ("status", changed("status", velocity={"forward_m_s": 0.2}), "yaw_rate_rad_s"),
             ("events", changed("events", message=3), "message"),
         ]
         for suffix, msg, field in bad:
             with self.assertRaises(client.ShapeError) as caught:
                 check(suffix, msg)
             self.assertIn(field, str(caught.exception))
+
+    def test_velocity_drive_in_the_status(self):
+        tracking = changed("status", gait="trot", drive_mode="velocity",
+                           velocity=dict(client.VELOCITY))
+        self.assertEqual(check("status", tracking), ("status", tracking))
+        self.assertTrue(client.velocity_in_force(tracking))
+        self.assertFalse(client.velocity_in_force(GOOD["status"]))
+        other = changed("status", gait="trot", drive_mode="velocity",
+                        velocity={"forward_m_s": 0.3, "yaw_rate_rad_s": 0.0})
+        self.assertFalse(client.velocity_in_force(other))
 
     def test_wrong_encoding_key_or_json_is_refused(self):
         with self.assertRaisesRegex(client.ShapeError, "encoding"):
