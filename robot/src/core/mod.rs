@@ -22,6 +22,7 @@ pub mod odometry;
 pub mod output;
 pub mod params;
 pub mod servo;
+pub mod slip;
 pub mod speed;
 pub mod trajectory;
 pub mod turning;

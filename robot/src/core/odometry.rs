@@ -9,6 +9,10 @@
 //! is the gyro's body rate turned into the Euler yaw rate; the position integrates the velocity
 //! at the mid-tick heading. Nothing here reads the simulation's ground truth.
 //!
+//! A walking robot's feet do slip, and the phase window counts some legs before touchdown and
+//! after lift-off: the caller passes a slip scale for the gait's setpoints (measured on the
+//! physics plant, [`super::slip`]) that multiplies the leg velocity.
+//!
 //! Which legs are in stance comes from the caller ([`StanceWindows`] while walking). A leg
 //! counts for a tick only if it was in stance with a valid encoder pair at both ends of it, so
 //! a touchdown never differentiates a swing motion. With no such leg the velocity is the last
@@ -122,7 +126,7 @@ impl ImuSample {
 }
 
 /// One tick's measurements.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OdometryInput {
     /// Each leg's measured joints; `None` when an encoder of the leg did not read.
     pub joints: [Option<LegJoints>; LEG_COUNT],
@@ -130,6 +134,22 @@ pub struct OdometryInput {
     /// `None` when the IMU could not be read this tick.
     pub imu: Option<ImuSample>,
     pub dt_s: f64,
+    /// What the no-slip leg velocity is multiplied by: the slip correction for the gait's
+    /// setpoints ([`super::slip::SlipScale`]), 1 for none. A non-finite or non-positive value
+    /// counts as 1.
+    pub slip_scale: f64,
+}
+
+impl Default for OdometryInput {
+    fn default() -> Self {
+        OdometryInput {
+            joints: [None; LEG_COUNT],
+            stance: [false; LEG_COUNT],
+            imu: None,
+            dt_s: 0.0,
+            slip_scale: 1.0,
+        }
+    }
 }
 
 /// The estimate after a tick (the fields of `telemetry/odometry`).
@@ -220,8 +240,12 @@ impl Odometry {
                 .unwrap_or(self.estimate.yaw_rate_rad_s),
         };
         let body_rate_rad_s = imu.map_or([0.0, 0.0, yaw_rate_rad_s], |i| i.gyro_rad_s);
+        let slip_scale = match input.slip_scale {
+            s if s.is_finite() && s > 0.0 => s,
+            _ => 1.0,
+        };
         let velocity_m_s = match self.trunk_velocity_m_s(feet, &foot_velocity, body_rate_rad_s) {
-            Some(v) => level(v, imu.as_ref()),
+            Some(v) => level(v, imu.as_ref()).map(|v| v * slip_scale),
             None => {
                 let decay = libm::exp(-NO_STANCE_DECAY_PER_S * dt_s);
                 self.estimate.velocity_m_s.map(|v| v * decay)

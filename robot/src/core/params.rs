@@ -35,6 +35,8 @@ pub struct ControlParams {
     pub attitude: AttitudeConfig,
     /// `[control.velocity]` as it was given (the loop builds the velocity controller from it).
     pub velocity: VelocityConfig,
+    /// The odometry's slip correction per gait (`[control.odometry]`).
+    pub slip: super::slip::SlipScale,
 }
 
 impl ControlParams {
@@ -85,6 +87,7 @@ impl ControlParams {
             stride_speed_target_rad_s: limits.max_speed_rad_s * lim.speed_headroom,
             attitude: config.attitude,
             velocity: config.velocity.clone(),
+            slip: super::slip::SlipScale::new(&config.odometry),
         })
     }
 }

@@ -33,12 +33,27 @@ impl ControlLoop {
             pitch_rad: imu.pitch_rad,
         });
         let stance = self.stance();
+        let slip_scale = self.slip_scale();
         self.odometry.step(&OdometryInput {
             joints,
             stance,
             imu,
             dt_s,
+            slip_scale,
         });
+    }
+
+    /// The slip correction for the gait's applied setpoints while walking (the last tick's, as
+    /// for the stance); 1 for a held pose, whose feet do not slide.
+    fn slip_scale(&self) -> f64 {
+        if self.last_commanded.is_none() || self.modes.mode() != RobotMode::Walk {
+            return 1.0;
+        }
+        let s = &self.controller.output().setpoints;
+        self.controller
+            .params()
+            .slip
+            .scale(s.gait, s.frequency_hz, s.amplitude)
     }
 
     /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,

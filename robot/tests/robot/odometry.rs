@@ -68,6 +68,7 @@ impl SyntheticTrot {
             stance: self.stance(t_s),
             imu,
             dt_s: DT_S,
+            slip_scale: 1.0,
         }
     }
 
@@ -186,6 +187,7 @@ fn a_pitched_and_rolled_trunk_is_projected_onto_the_ground() {
             stance: [true; LEG_COUNT],
             imu: Some(imu),
             dt_s: DT_S,
+            slip_scale: 1.0,
         });
     }
     let e = odo.estimate();

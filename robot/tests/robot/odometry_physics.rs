@@ -128,11 +128,9 @@ fn trot(turn: f64, seconds: f64) -> Vec<TickSample> {
     samples
 }
 
-/// The heading (gyro) and the direction of travel (leg kinematics) follow the truth closely;
-/// the distance does not: the simulated trot's feet slip back while loaded (SIMULATION.md
-/// measures 0.2 m/s of slip at 2 Hz), and a no-slip estimate counts every slipped millimetre
-/// as progress, so it over-reads (1.5 to 2.1 times in 20 s runs). The bounds say that with
-/// room: a scale from 0.9 (a little under, for a short run's start-up) to 2.0, never wildly.
+/// The heading (gyro), the direction of travel (leg kinematics) and, with the slip scale of
+/// `[control.odometry]`, the distance follow the truth. Without the scale the no-slip estimate
+/// over-read 1.5 times (SIMULATION.md, section Odometry); the bounds allow a short run's start.
 #[test]
 fn odometry_follows_the_ground_truth_of_a_straight_and_a_turning_trot() {
     let straight = Drift::of(&trot(0.0, 3.0));
@@ -143,7 +141,7 @@ fn odometry_follows_the_ground_truth_of_a_straight_and_a_turning_trot() {
     );
     assert!(straight.direction_error_rad.abs() < 0.1, "{straight:?}");
     assert!(straight.yaw_error_rad.abs() < 0.05, "{straight:?}");
-    assert!((0.9..2.0).contains(&straight.scale), "{straight:?}");
+    assert!((0.9..1.1).contains(&straight.scale), "{straight:?}");
 
     let left = Drift::of(&trot(1.0, 3.0));
     eprintln!("full left: {}", left.summary());
@@ -153,7 +151,7 @@ fn odometry_follows_the_ground_truth_of_a_straight_and_a_turning_trot() {
     );
     assert!(left.yaw_error_rad.abs() < 0.15, "{left:?}");
     assert!(left.direction_error_rad.abs() < 0.5, "{left:?}");
-    assert!((0.9..2.0).contains(&left.scale), "{left:?}");
+    assert!((0.8..1.2).contains(&left.scale), "{left:?}");
 }
 
 /// The drift over longer runs, printed: `cargo test --release -p stoch-robot --test robot

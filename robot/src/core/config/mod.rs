@@ -9,6 +9,7 @@
 mod attitude;
 mod error;
 mod gaits;
+mod odometry;
 mod servos;
 mod validate;
 mod velocity;
@@ -16,6 +17,7 @@ mod velocity;
 pub use attitude::AttitudeConfig;
 pub use error::{parse_toml, ConfigError};
 pub use gaits::{GaitConfig, GaitsConfig, LegPaths, PathWeightsConfig};
+pub use odometry::{default_trot_slip_scale, OdometryConfig, SlipScaleConfig, MAX_SLIP_POINTS};
 pub use servos::{ServoConfig, ServosConfig};
 pub use velocity::{default_trot_map, VelocityConfig, VelocityMapConfig, MAX_MAP_POINTS};
 
@@ -34,6 +36,7 @@ pub struct ControlConfig {
     pub gaits: GaitsConfig,
     pub attitude: AttitudeConfig,
     pub velocity: VelocityConfig,
+    pub odometry: OdometryConfig,
 }
 
 /// Filter and coupling gains (docs/control-law.md, section Default gains).

@@ -132,6 +132,7 @@ pub(super) fn control(config: &ControlConfig, prefix: &str) -> Check {
         gait_config(&key(&format!("gaits.{gait}")), config, gait)?;
     }
     config.attitude.validate(&key("attitude."))?;
+    config.odometry.validate(&key("odometry."))?;
     config.velocity.validate(&key("velocity."))
 }
 
