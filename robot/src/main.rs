@@ -135,6 +135,10 @@ struct SimReportArgs {
     /// this text.
     #[arg(long, value_name = "TEXT")]
     only: Option<String>,
+    /// Measure the trot's velocity map instead (about 16 runs) and print it as the TOML table
+    /// `[control.velocity.maps.trot]`, also written to DIR/velocity-map.toml.
+    #[arg(long)]
+    velocity_map: bool,
 }
 
 fn main() {
@@ -175,6 +179,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 None
             };
             stoch_robot::calibrate::command::run(&config, kind, args.out.as_deref(), update)
+        }
+        Some(Command::SimReport(args)) if args.velocity_map => {
+            stoch_robot::sim_report::velocity::write_map(&config, &args.out)
         }
         Some(Command::SimReport(args)) => stoch_robot::sim_report::report::run(
             &config,

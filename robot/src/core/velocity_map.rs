@@ -89,6 +89,8 @@ pub struct VelocityMap {
     yaw: MonotoneTable,
     /// The straight speed at the frequency the yaw rates were measured at, m/s.
     turn_reference_m_s: f64,
+    /// Yaw rates (at the reference stride) below this give turn 0, rad/s.
+    yaw_deadband_rad_s: f64,
 }
 
 impl VelocityMap {
@@ -100,6 +102,7 @@ impl VelocityMap {
             forward,
             yaw,
             turn_reference_m_s: forward.forward(config.turn_frequency_hz),
+            yaw_deadband_rad_s: config.yaw_deadband_rad_s,
         })
     }
 
@@ -146,7 +149,8 @@ impl VelocityMap {
 
     /// The turn (signed) for a yaw rate with a stride that walks straight at `stride_m_s`: the
     /// yaw of a turn is taken to scale with the stride's speed, so the map's rate is scaled
-    /// from its reference stride. Walking backwards turns the other way for the same turn, so
+    /// from its reference stride. Below the dead band the turn is 0; above it the table's,
+    /// from its first turn (where the measured yaw starts) up. Walking backwards turns the other way for the same turn, so
     /// the turn's sign follows the direction of walking. 0 without a stride.
     pub fn turn_for(&self, yaw_rate_rad_s: f64, stride_m_s: f64) -> f64 {
         let stride = stride_m_s.abs();
@@ -154,6 +158,9 @@ impl VelocityMap {
             return 0.0;
         }
         let at_reference = yaw_rate_rad_s.abs() * self.turn_reference_m_s / stride;
+        if at_reference < self.yaw_deadband_rad_s {
+            return 0.0;
+        }
         let turn = self.yaw.inverse(at_reference);
         let direction = if stride_m_s < 0.0 { -1.0 } else { 1.0 };
         turn * yaw_rate_rad_s.signum() * direction

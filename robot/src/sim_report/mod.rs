@@ -8,6 +8,7 @@ pub mod report;
 mod rig;
 pub mod runs;
 pub mod terrain_runs;
+pub mod velocity;
 
 pub use metrics::{RunMetrics, TracePoint};
 pub use rig::{SimRun, TickSample};

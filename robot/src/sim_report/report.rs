@@ -197,6 +197,7 @@ pub fn markdown(results: &[RunResult], wall_s: f64, simulated_s: f64) -> String 
     if let Some(summary) = super::terrain_runs::summary(results) {
         md.push_str(&super::terrain_runs::markdown(&summary));
     }
+    md.push_str(&super::velocity::markdown(results));
     let _ = writeln!(
         md,
         "Plots (no text in the images): `speed-vs-frequency.png` (x 0 to 3.2 Hz, grid 0.5 Hz; y \

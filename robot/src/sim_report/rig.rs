@@ -129,6 +129,14 @@ impl SimRun {
         self.ends.mailbox.publish(self.desired);
     }
 
+    /// Puts the robot in velocity drive tracking `target` (`None`: setpoints drive), as
+    /// `cmd/velocity` does.
+    pub fn velocity(&mut self, target: Option<crate::core::velocity::VelocityTarget>) {
+        self.desired.velocity = target;
+        self.desired.command_seq += 1;
+        self.ends.mailbox.publish(self.desired);
+    }
+
     pub fn current_setpoints(&self) -> Setpoints {
         self.desired.setpoints
     }

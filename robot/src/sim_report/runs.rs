@@ -4,7 +4,9 @@
 use super::metrics::{Accumulator, RunMetrics, TracePoint};
 use super::rig::SimRun;
 use super::terrain_runs::{TerrainCase, PUSH_TIME_S};
+use super::velocity::VelocityResult;
 use crate::config::RobotConfig;
+use crate::core::velocity::VelocityTarget;
 use serde::Serialize;
 use stoch_protocol::{Gait, Setpoints};
 
@@ -22,6 +24,8 @@ pub enum RunKind {
     Transition,
     /// Trot on a terrain or under a push, open loop or with attitude feedback.
     Terrain,
+    /// Trot in velocity drive, tracking a `cmd/velocity` (velocity.rs).
+    Velocity,
 }
 
 /// One run's setpoints and timing.
@@ -39,6 +43,8 @@ pub struct RunSpec {
     pub measure_s: f64,
     /// For a terrain run: the terrain or push, and whether the attitude feedback is on.
     pub terrain: Option<(TerrainCase, bool)>,
+    /// For a velocity run: the command tracked (frequency, amplitude and turn are the map's).
+    pub velocity: Option<VelocityTarget>,
 }
 
 impl RunSpec {
@@ -50,7 +56,14 @@ impl RunSpec {
             RunKind::Amplitude => "amplitude",
             RunKind::Transition => "transition",
             RunKind::Terrain => "terrain",
+            RunKind::Velocity => "velocity",
         };
+        if let Some(v) = self.velocity {
+            return format!(
+                "{kind} {} {:.2} {:+.2}",
+                self.gait, v.forward_m_s, v.yaw_rate_rad_s
+            );
+        }
         if let Some((case, feedback)) = self.terrain {
             let loop_kind = if feedback { "feedback" } else { "open" };
             return format!(
@@ -81,6 +94,8 @@ pub struct RunResult {
     /// For a terrain run: its terrain or push, and whether the attitude feedback was on.
     pub terrain: Option<String>,
     pub attitude_feedback: Option<bool>,
+    /// For a velocity run: command, ground truth, odometry and the verdict.
+    pub velocity: Option<VelocityResult>,
     #[serde(flatten)]
     pub metrics: RunMetrics,
     #[serde(skip)]
@@ -103,6 +118,7 @@ pub fn plan(quick: bool) -> Vec<RunSpec> {
         settle_s: 3.0,
         measure_s: 20.0,
         terrain: None,
+        velocity: None,
     };
     let mut runs = Vec::new();
     let frequencies: &[f64] = if quick {
@@ -153,6 +169,7 @@ pub fn plan(quick: bool) -> Vec<RunSpec> {
         }
     }
     if !quick {
+        runs.extend(super::velocity::plan(base));
         for case in TerrainCase::all() {
             for feedback in [false, true] {
                 runs.push(RunSpec {
@@ -189,6 +206,7 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
         ..config.setpoints
     };
     sim.setpoints(setpoints);
+    sim.velocity(spec.velocity);
     if !sim.start_walking() {
         anyhow::bail!("the robot did not reach walk mode");
     }
@@ -213,13 +231,18 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
         });
     }
     let ticks = (spec.measure_s / sim.dt_s()).round() as usize;
+    let mut tally = super::velocity::Tally::default();
     for _ in 0..ticks {
         let Some(sample) = sim.tick() else { break };
         acc.add(&sample);
+        tally.add(&sample);
         compute_us.push(sim.last_compute_us() as f32);
     }
     let offsets = config.control.gaits.get(measured).offsets_cycles;
+    let metrics = acc.finish();
+    let truth = [metrics.forward_speed_m_s, metrics.yaw_rate_rad_s];
     Ok(RunResult {
+        velocity: spec.velocity.map(|target| tally.finish(target, truth)),
         kind: spec.kind,
         gait: spec.gait.name(),
         to_gait: spec.to_gait.map(Gait::name),
@@ -229,7 +252,7 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
         expected_lag_cycles: offsets.map(|o| (-o).rem_euclid(1.0)),
         terrain: spec.terrain.map(|(case, _)| case.name()),
         attitude_feedback: spec.terrain.map(|(_, feedback)| feedback),
-        metrics: acc.finish(),
+        metrics,
         trace: std::mem::take(&mut acc.trace),
         compute_us,
     })

@@ -18,6 +18,7 @@ fn test_map() -> VelocityMapConfig {
         turn_frequency_hz: 2.0,
         turn: vec![0.0, 1.0],
         yaw_rate_rad_s: vec![0.0, 0.6],
+        yaw_deadband_rad_s: 0.0,
     }
 }
 
@@ -291,4 +292,22 @@ fn a_map_that_is_not_monotone_is_refused_with_its_key() {
         .expect_err("negative gain")
         .to_string();
     assert!(error.contains("control.velocity.forward_kp"), "{error}");
+}
+
+#[test]
+fn the_shipped_config_carries_the_trot_map_it_defaults_to() {
+    let text = stoch_robot::config::DEFAULT_CONFIG_TOML;
+    let value: toml::Value = toml::from_str(text).expect("parses");
+    let trot = value
+        .get("control")
+        .and_then(|c| c.get("velocity"))
+        .and_then(|v| v.get("maps"))
+        .and_then(|m| m.get("trot"))
+        .expect("robot/default-config.toml has [control.velocity.maps.trot]");
+    let shipped: VelocityMapConfig = trot.clone().try_into().expect("a map");
+    assert_eq!(shipped, stoch_robot::core::config::default_trot_map());
+    assert!(
+        shipped.source.contains("--velocity-map"),
+        "it names its source"
+    );
 }

@@ -25,10 +25,15 @@ pub struct VelocityMapConfig {
     pub forward_m_s: Vec<f64>,
     /// The frequency the yaw rates were measured at, Hz.
     pub turn_frequency_hz: f64,
-    /// Turn setpoints from 0, strictly increasing, in [0, 1].
+    /// Turn setpoints, strictly increasing, in [0, 1]; the first is where the yaw rate
+    /// starts (turns below it measured no yaw, or the wrong way, so they are never used).
     pub turn: Vec<f64>,
     /// The ground-truth yaw rate at each turn, rad/s, from 0, strictly increasing.
     pub yaw_rate_rad_s: Vec<f64>,
+    /// Yaw rates asked of the map below this give turn 0, rad/s (the turns that give less
+    /// yaw are not in the table).
+    #[serde(default = "default_yaw_deadband_rad_s")]
+    pub yaw_deadband_rad_s: f64,
 }
 
 /// Gains, filter, limits and maps of the velocity drive mode.
@@ -60,15 +65,23 @@ pub struct VelocityConfig {
     pub maps: BTreeMap<Gait, VelocityMapConfig>,
 }
 
+fn default_yaw_deadband_rad_s() -> f64 {
+    0.1
+}
+
 /// The shipped trot map (robot/default-config.toml names how it was measured).
 pub fn default_trot_map() -> VelocityMapConfig {
     VelocityMapConfig {
-        source: "stoch-robot sim-report --velocity-map (placeholder from the gait table)".into(),
-        frequency_hz: vec![1.0, 1.5, 2.0, 2.5],
-        forward_m_s: vec![0.211, 0.250, 0.307, 0.526],
+        source: "stoch-robot sim-report --velocity-map, commit 6bb6b5b, default config, 2026-12-15"
+            .into(),
+        frequency_hz: vec![0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5],
+        forward_m_s: vec![
+            0.127, 0.195, 0.212, 0.232, 0.251, 0.264, 0.308, 0.444, 0.524,
+        ],
         turn_frequency_hz: 2.0,
-        turn: vec![0.0, 0.5, 1.0],
-        yaw_rate_rad_s: vec![0.0, 0.02, 0.65],
+        turn: vec![0.629, 0.75, 0.875, 1.0],
+        yaw_rate_rad_s: vec![0.0, 0.163, 0.504, 0.649],
+        yaw_deadband_rad_s: default_yaw_deadband_rad_s(),
     }
 }
 
@@ -165,14 +178,20 @@ impl VelocityMapConfig {
         for r in &self.yaw_rate_rad_s {
             range(&field("yaw_rate_rad_s"), *r, 0.0, 5.0, "rad/s (from 0)")?;
         }
-        if self.turn[0] != 0.0 || self.yaw_rate_rad_s[0] != 0.0 {
+        if self.yaw_rate_rad_s[0] != 0.0 {
             return Err(ConfigError::invalid(
-                field("turn"),
-                format!("a table starting at turn {}", self.turn[0]),
-                "a table starting at turn 0 with yaw rate 0",
+                field("yaw_rate_rad_s"),
+                format!("a table starting at {} rad/s", self.yaw_rate_rad_s[0]),
+                "a table starting at yaw rate 0 (at the turn where the yaw starts)",
             ));
         }
-        Ok(())
+        range(
+            &field("yaw_deadband_rad_s"),
+            self.yaw_deadband_rad_s,
+            0.0,
+            1.0,
+            "rad/s",
+        )
     }
 }
 
