@@ -56,6 +56,27 @@ def check_terrain(runs, summary, check):
           f"pushes: {summary['push_falls_feedback_only']} falls with feedback only")
 
 
+def check_velocity(runs, check):
+    """Velocity drive (kind "velocity", SIMULATION.md, section Velocity commands): on the
+    ground truth, every straight command (yaw 0, 0.1 to 0.5 m/s) within max(10 %, 0.03) on both
+    axes, and the yaw rate of every turning command from 0.2 m/s within the bar. The forward
+    speed while turning at 0.5 rad/s is not barred: the abduction-free trot tops out near
+    0.24 m/s there (measured), whatever the command."""
+    velocity = [r["velocity"] for r in runs if r["kind"] == "velocity"]
+    if not velocity:
+        check(False, "no velocity runs in the report")
+        return
+    for v in velocity:
+        name = f"velocity {v['commanded_forward_m_s']:.2f} m/s {v['commanded_yaw_rate_rad_s']:+.2f} rad/s"
+        straight = v["commanded_yaw_rate_rad_s"] == 0.0 and v["commanded_forward_m_s"] > 0.0
+        if straight:
+            check(v["forward_pass"], f"{name}: forward error {v['forward_error_m_s']:.3f} m/s "
+                  f"(bar {v['forward_bar_m_s']:.3f})")
+        if straight or v["commanded_forward_m_s"] >= 0.2:
+            check(v["yaw_pass"], f"{name}: yaw error {v['yaw_error_rad_s']:.3f} rad/s "
+                  f"(bar {v['yaw_bar_rad_s']:.3f})")
+
+
 def main(path):
     report = json.load(open(path))
     runs = report["runs"]
@@ -119,6 +140,7 @@ def main(path):
               f"amplitude -1: {back['forward_speed_m_s']:.3f} m/s")
 
     check_terrain(runs, report.get("terrain"), check)
+    check_velocity(runs, check)
 
     print(f"{len(runs)} runs checked, {len(failures)} failures")
     for f in failures:
