@@ -311,3 +311,46 @@ fn the_shipped_config_carries_the_trot_map_it_defaults_to() {
         "it names its source"
     );
 }
+
+#[test]
+fn the_loop_drives_by_velocity_without_allocating_and_reports_it() {
+    use crate::alloc_counter::allocations_on_this_thread;
+    use crate::loop_rig::LoopRig;
+    let mut rig = LoopRig::new().walking();
+    rig.desired.velocity = Some(target(0.3, 0.2));
+    let setpoints = rig.desired.setpoints;
+    rig.setpoints(setpoints);
+    rig.run(100);
+    rig.records.reserve(1000);
+    rig.events.reserve(1000);
+    let before = allocations_on_this_thread();
+    rig.run(500);
+    assert_eq!(
+        allocations_on_this_thread() - before,
+        0,
+        "the tick allocated"
+    );
+    let last = rig.last().status;
+    assert_eq!(last.velocity, Some(target(0.3, 0.2)));
+    assert_eq!(
+        last.setpoints, setpoints,
+        "status keeps the explicit setpoints"
+    );
+    let map = VelocityMap::new(&stoch_robot::core::config::default_trot_map()).expect("valid");
+    let applied = last.applied;
+    assert!(
+        applied.frequency_hz >= 0.5 && applied.frequency_hz <= 2.5,
+        "{applied:?}"
+    );
+    assert!(
+        applied.amplitude > 0.0 && applied.turn >= 0.0,
+        "{applied:?}"
+    );
+    assert!(map.max_forward_m_s() > 0.5);
+    // Back to setpoints drive: the explicit setpoints apply again.
+    rig.desired.velocity = None;
+    rig.setpoints(setpoints);
+    rig.run(2);
+    assert_eq!(rig.last().status.velocity, None);
+    assert_eq!(rig.last().status.applied.turn, setpoints.turn);
+}
