@@ -63,6 +63,11 @@ pub fn estimate(o: &OdometryFrame) -> VelocityCommand {
 impl App {
     /// `v`: enter or leave velocity mode.
     pub(super) fn toggle_velocity(&mut self) -> Vec<Effect> {
+        if self.robot.is_none() {
+            // No robot to follow the mode: it would only look engaged.
+            self.log_local(self.no_robot_yet());
+            return Vec::new();
+        }
         if self.velocity.active {
             self.velocity.active = false;
             self.log_local(

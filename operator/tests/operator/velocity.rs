@@ -70,6 +70,14 @@ fn v_toggles_and_the_arrows_step_speed_and_yaw_rate() {
 }
 
 #[test]
+fn without_a_robot_velocity_mode_stays_off() {
+    let mut app = App::new("laptop", None);
+    assert!(sent(&mut app, KeyCode::Char('v')).is_empty());
+    assert!(!app.velocity.active);
+    assert!(app.log.iter().any(|(_, l)| l.text.contains("no robot")));
+}
+
+#[test]
 fn steps_stop_at_the_wire_ranges() {
     let mut app = driving(standing());
     sent(&mut app, KeyCode::Char('v'));
