@@ -89,3 +89,33 @@ async fn out_of_range_is_rejected_by_the_real_robot() {
         .expect("join")
         .expect("stops");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_real_robot_takes_a_velocity_on_trot_and_refuses_it_on_a_gait_without_a_map() {
+    let (robot, id, ep) = start("real-vel");
+    let line = send(&options(&ep, &id, Setting::Velocity, "0.2 -0.1", true))
+        .await
+        .expect("trot has a velocity map");
+    assert!(
+        line.contains("velocity drive 0.20 m/s -0.10 rad/s"),
+        "{line}"
+    );
+    // An explicit frequency returns to setpoints drive.
+    let line = send(&options(&ep, &id, Setting::Frequency, "1.5", true))
+        .await
+        .expect("frequency");
+    assert!(!line.contains("velocity drive"), "{line}");
+    // A gait without a map (the walk has none in the shipped configuration) refuses it.
+    send(&options(&ep, &id, Setting::Gait, "walk", true))
+        .await
+        .expect("walk");
+    let err = send(&options(&ep, &id, Setting::Velocity, "0.2 0", true))
+        .await
+        .expect_err("no map");
+    assert!(matches!(err, SendError::Rejected { .. }), "{err:?}");
+    assert!(err.to_string().contains("cmd/velocity:"), "{err}");
+    tokio::task::spawn_blocking(move || robot.stop())
+        .await
+        .expect("join")
+        .expect("stops");
+}
