@@ -250,3 +250,51 @@ fn through_the_controller_the_feet_sit_exactly_the_correction_from_the_open_loop
         assert!(dy.abs() < 1e-9, "leg {leg}: {dy}");
     }
 }
+
+/// On the physics plant through the real loop, on a 10° side slope (left side up): the right
+/// legs, on the low side, extend and the left ones shorten; `telemetry/cpg` carries the
+/// correction the law asked for, the filtered feet sit exactly that far from their path, the
+/// bound holds, and the trunk is nearer level than open loop.
+#[test]
+fn on_a_side_slope_the_loop_extends_the_low_side_and_telemetry_carries_the_correction() {
+    use stoch_hardware::config::TerrainKind;
+    use stoch_robot::config::RobotConfig;
+    use stoch_robot::sim_report::SimRun;
+    let mut config = RobotConfig::default();
+    config.hardware.sim.physics.terrain.kind = TerrainKind::Slope;
+    config.hardware.sim.physics.terrain.slope_roll_deg = 10.0;
+    let mean_abs_roll = |feedback: bool| {
+        let mut config = config.clone();
+        config.control.attitude.enabled = feedback;
+        let mut sim = SimRun::new(&config).expect("the physics robot starts");
+        assert!(sim.start_walking(), "walk mode reached");
+        let (mut roll_sum, mut n, mut last) = (0.0, 0, None);
+        assert!(sim.run_for(3.0, |s| {
+            roll_sum += s.truth.roll_rad.abs();
+            n += 1;
+            last = Some(s.record.cpg);
+        }));
+        (roll_sum / n as f64, last.expect("ticks ran"))
+    };
+    let (open_roll, open_cpg) = mean_abs_roll(false);
+    let (closed_roll, cpg) = mean_abs_roll(true);
+    assert_eq!(open_cpg.attitude_correction_m, [0.0; LEG_COUNT]);
+    let c = cpg.attitude_correction_m;
+    assert!(c[FR] > 0.005 && c[HR] > 0.005, "{c:?}");
+    assert!(c[FL] < -0.005 && c[HL] < -0.005, "{c:?}");
+    let max_m = config.control.attitude.max_correction_m;
+    for leg in 0..LEG_COUNT {
+        assert!(c[leg].abs() <= max_m, "{c:?}");
+        let offset = cpg.foot_y_m[leg] - cpg.foot_target_y_m[leg];
+        assert!(
+            (offset + c[leg]).abs() < 1e-9,
+            "leg {leg}: {offset} vs {}",
+            c[leg]
+        );
+    }
+    // Over the first 3 s, with the integral (1/s) still building up: 0.69 measured.
+    assert!(
+        closed_roll < 0.8 * open_roll,
+        "mean |roll| {closed_roll} with feedback vs {open_roll} open loop"
+    );
+}
