@@ -15,8 +15,8 @@
 //! integration) and is clamped to ±I_max, so a command the robot cannot reach does not wind up.
 //! The outputs then move at most a set rate per second so the gait stays smooth; the loop hands
 //! them to the mode machine exactly as if the operator had sent them, so every range, filter,
-//! speed limit, watchdog and e-stop rule applies unchanged. At yaw rate 0 the yaw PI holds the
-//! heading (its integral is the heading error). Outside walk nothing integrates and the outputs
+//! speed limit, watchdog and e-stop rule applies unchanged. At yaw rate 0 the turn is 0 and the
+//! yaw PI is off (no heading hold: the measured trot map has no usable small turn). Outside walk nothing integrates and the outputs
 //! are the map's feedforward, so walking starts from them. Pure: no clock, no allocation.
 
 use super::config::VelocityConfig;
@@ -158,11 +158,22 @@ impl VelocityController {
         }
         let error = [target[0] - s.filtered[0], target[1] - s.filtered[1]];
         let kp = [c.forward_kp, c.yaw_kp];
-        let asked = std::array::from_fn(|k| target[k] + kp[k] * error[k] + s.integral[k]);
+        let mut asked: [f64; 2] =
+            std::array::from_fn(|k| target[k] + kp[k] * error[k] + s.integral[k]);
+        if target[1] == 0.0 {
+            // Straight: turn 0, no heading hold. The measured map has no usable small turn
+            // (turns below its first point yaw the wrong way), so a correction near zero would
+            // switch between ±that turn; the straight trot drifts only a few mrad/s.
+            asked[1] = 0.0;
+            s.integral[1] = 0.0;
+        }
         let step = command_for(&map, asked);
         let ki = [c.forward_ki_per_s, c.yaw_ki_per_s];
         let clamp = [c.forward_integral_max_m_s, c.yaw_integral_max_rad_s];
         for k in 0..2 {
+            if k == 1 && target[1] == 0.0 {
+                continue;
+            }
             if step.blocked[k] == 0.0 || error[k].signum() != step.blocked[k] {
                 s.integral[k] =
                     (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
