@@ -3,6 +3,7 @@
 //! (SIMULATION.md): every gait over frequency, turning, amplitude and every transition pair.
 
 mod metrics;
+pub mod odometry_run;
 mod plots;
 pub mod report;
 mod rig;

@@ -19,6 +19,8 @@ struct ReportFile<'a> {
     tick_compute_us: Percentiles,
     /// The terrain matrix's pairs, feedback over open loop (null without terrain runs).
     terrain: Option<super::terrain_runs::TerrainSummary>,
+    /// The odometry walk against the ground truth (null when `--quick` or `--only` left it out).
+    odometry_walk: Option<super::odometry_run::OdometryWalk>,
     runs: &'a [RunResult],
 }
 
@@ -66,6 +68,13 @@ pub fn run(
         );
         results.push(result);
     }
+    let odometry_walk = super::odometry_run::wanted(quick, only)
+        .then(|| super::odometry_run::execute(config))
+        .transpose()?;
+    if let Some(walk) = &odometry_walk {
+        simulated_s += walk.duration_s;
+        eprintln!("{}", super::odometry_run::markdown(walk).trim());
+    }
     let wall_s = started.elapsed().as_secs_f64();
     let mut all: Vec<f32> = results
         .iter()
@@ -90,13 +99,17 @@ pub fn run(
         simulated_s,
         tick_compute_us,
         terrain: super::terrain_runs::summary(&results),
+        odometry_walk: odometry_walk.clone(),
         runs: &results,
     };
     let json = serde_json::to_string_pretty(&file)?;
     std::fs::write(out.join("report.json"), json).context("cannot write report.json")?;
     std::fs::write(
         out.join("report.md"),
-        markdown(&results, wall_s, simulated_s),
+        markdown(&results, wall_s, simulated_s)
+            + &odometry_walk
+                .as_ref()
+                .map_or(String::new(), super::odometry_run::markdown),
     )
     .context("cannot write report.md")?;
     let plot = |name: &str, draw: plots::Plot| {

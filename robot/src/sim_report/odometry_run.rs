@@ -1,0 +1,155 @@
+//! The odometry walk of the gait report: a scripted trot of about 20 m with a left and a right
+//! turn, where what the robot publishes on `telemetry/odometry` (encoders, IMU, gait phase and
+//! the slip scale; never the ground truth) is compared with the plant's ground truth.
+
+use super::rig::{SimRun, TickSample};
+use crate::config::RobotConfig;
+use serde::Serialize;
+use std::fmt::Write as _;
+use stoch_protocol::angle::wrap_to_pi;
+use stoch_protocol::{Gait, Setpoints};
+
+/// The script: (seconds, turn) legs of a trot at 2 Hz, amplitude 1. A full turn at 2 Hz turns
+/// at about 0.65 rad/s, so 2.4 s is about a right angle.
+pub const SCRIPT: [(f64, f64); 5] = [
+    (21.0, 0.0),
+    (2.4, 1.0),
+    (21.0, 0.0),
+    (2.4, -1.0),
+    (21.0, 0.0),
+];
+/// Walking before the measurement starts (the odometry's start-up transient), s.
+const SETTLE_S: f64 = 1.0;
+/// The bars (the issue's): position drift as % of the distance walked, yaw drift in °/min.
+pub const MAX_DRIFT_PERCENT: f64 = 5.0;
+pub const MAX_YAW_DRIFT_DEG_PER_MIN: f64 = 5.0;
+
+/// What the report says about the odometry walk.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct OdometryWalk {
+    pub label: &'static str,
+    /// Measured time, s.
+    pub duration_s: f64,
+    /// Path length of the trunk, ground truth, m.
+    pub distance_m: f64,
+    /// The odometry's own distance, m.
+    pub estimated_distance_m: f64,
+    /// |true − estimated displacement| at the end, m, and as % of `distance_m`.
+    pub final_position_error_m: f64,
+    pub final_drift_percent: f64,
+    /// The largest position error along the way, m, and as % of `distance_m`.
+    pub max_position_error_m: f64,
+    pub max_drift_percent: f64,
+    /// Heading change, ground truth, deg (unwrapped), and the estimate's error at the end.
+    pub truth_yaw_change_deg: f64,
+    pub yaw_error_deg: f64,
+    /// |yaw error| over the duration, deg/min.
+    pub yaw_drift_deg_per_min: f64,
+    pub fell: bool,
+}
+
+/// Whether a report runs the walk: the full report, or `--only` with text its label contains.
+pub fn wanted(quick: bool, only: Option<&str>) -> bool {
+    !quick && only.is_none_or(|text| "odometry walk".contains(text))
+}
+
+/// Walks the script on a fresh robot and measures the drift.
+pub fn execute(config: &RobotConfig) -> anyhow::Result<OdometryWalk> {
+    let mut sim = SimRun::new(config)?;
+    let setpoints = Setpoints {
+        gait: Gait::Trot,
+        frequency_hz: 2.0,
+        amplitude: 1.0,
+        turn: 0.0,
+        ..config.setpoints
+    };
+    sim.setpoints(setpoints);
+    if !sim.start_walking() {
+        anyhow::bail!("the robot did not reach walk mode");
+    }
+    sim.run_for(SETTLE_S, |_| {});
+    let mut samples: Vec<TickSample> = Vec::new();
+    for (seconds, turn) in SCRIPT {
+        sim.setpoints(Setpoints { turn, ..setpoints });
+        sim.run_for(seconds, |s| samples.push(*s));
+    }
+    Ok(measure(&samples))
+}
+
+/// The drift of the samples' odometry against their ground truth, both from the first sample
+/// (the odometry's displacement turned into the truth's frame at that sample).
+pub fn measure(samples: &[TickSample]) -> OdometryWalk {
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        return OdometryWalk::default();
+    };
+    let unwrap = |yaw: fn(&TickSample) -> f64| -> f64 {
+        samples
+            .windows(2)
+            .map(|w| wrap_to_pi(yaw(&w[1]) - yaw(&w[0])))
+            .sum()
+    };
+    let truth_yaw_rad = unwrap(|s| s.truth.yaw_rad);
+    let odo_yaw_rad = unwrap(|s| s.record.odometry.yaw_rad);
+    let distance_m: f64 = samples
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].truth.position_m, w[1].truth.position_m);
+            (b[0] - a[0]).hypot(b[1] - a[1])
+        })
+        .sum();
+    let o0 = first.record.odometry;
+    let (sin, cos) = wrap_to_pi(first.truth.yaw_rad - o0.yaw_rad).sin_cos();
+    let error_m = |s: &TickSample| {
+        let o = s.record.odometry.position_m;
+        let d = [o[0] - o0.position_m[0], o[1] - o0.position_m[1]];
+        let odo = [d[0] * cos - d[1] * sin, d[0] * sin + d[1] * cos];
+        let t = s.truth.position_m;
+        let truth = [
+            t[0] - first.truth.position_m[0],
+            t[1] - first.truth.position_m[1],
+        ];
+        (truth[0] - odo[0]).hypot(truth[1] - odo[1])
+    };
+    let final_position_error_m = error_m(last);
+    let max_position_error_m = samples.iter().map(error_m).fold(0.0, f64::max);
+    let duration_s = last.time_s - first.time_s;
+    let percent = |e: f64| 100.0 * e / distance_m.max(1e-9);
+    let yaw_error_deg = (odo_yaw_rad - truth_yaw_rad).to_degrees();
+    OdometryWalk {
+        label: "odometry walk",
+        duration_s,
+        distance_m,
+        estimated_distance_m: last.record.odometry.distance_m - o0.distance_m,
+        final_position_error_m,
+        final_drift_percent: percent(final_position_error_m),
+        max_position_error_m,
+        max_drift_percent: percent(max_position_error_m),
+        truth_yaw_change_deg: truth_yaw_rad.to_degrees(),
+        yaw_error_deg,
+        yaw_drift_deg_per_min: yaw_error_deg.abs() / (duration_s / 60.0).max(1e-9),
+        fell: samples.iter().any(|s| s.truth.trunk_contact),
+    }
+}
+
+/// The report's Markdown section.
+pub fn markdown(walk: &OdometryWalk) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## Odometry walk (trot 2 Hz, straight, left turn, straight, right turn, straight)\n\n\
+         {:.1} m walked in {:.0} s (odometry: {:.1} m); position drift {:.2} m = {:.1} % of the \
+         distance at the end, at most {:.2} m = {:.1} % along the way; yaw {:+.1}° of {:+.1}°, \
+         {:.2}°/min (bars: {MAX_DRIFT_PERCENT} % and {MAX_YAW_DRIFT_DEG_PER_MIN}°/min).\n",
+        walk.distance_m,
+        walk.duration_s,
+        walk.estimated_distance_m,
+        walk.final_position_error_m,
+        walk.final_drift_percent,
+        walk.max_position_error_m,
+        walk.max_drift_percent,
+        walk.yaw_error_deg,
+        walk.truth_yaw_change_deg,
+        walk.yaw_drift_deg_per_min,
+    );
+    md
+}
