@@ -298,3 +298,41 @@ fn on_a_side_slope_the_loop_extends_the_low_side_and_telemetry_carries_the_corre
         "mean |roll| {closed_roll} with feedback vs {open_roll} open loop"
     );
 }
+
+/// In the loop on the kinematic rig with the world tilted 0.1 rad left side up: the feedback
+/// allocates nothing, and the correction in `telemetry/cpg` grows with the integral (the trunk
+/// there does not follow the legs, so the tilt stays) until it stops at the bound.
+#[test]
+fn in_the_loop_the_feedback_allocates_nothing_and_its_integral_stops_at_the_bound() {
+    use crate::alloc_counter::allocations_on_this_thread;
+    use crate::loop_rig::LoopRig;
+    use stoch_robot::config::RobotConfig;
+    let mut config = RobotConfig::default();
+    config.control.attitude.enabled = true;
+    let max_m = config.control.attitude.max_correction_m;
+    let mut rig = LoopRig::with_config(config).walking();
+    rig.bus.lock().set_attitude_rad(0.1, 0.0, 0.0);
+    rig.run(5);
+    let early = rig.last().cpg.attitude_correction_m;
+    rig.records.reserve(1000);
+    rig.events.reserve(1000);
+    let before = allocations_on_this_thread();
+    rig.run(400);
+    assert_eq!(
+        allocations_on_this_thread() - before,
+        0,
+        "the loop allocated"
+    );
+    let late = rig.last().cpg.attitude_correction_m;
+    assert!(
+        early[FR] > 0.0 && late[FR] > early[FR],
+        "{early:?} then {late:?}"
+    );
+    assert!(
+        early[FL] < 0.0 && late[FL] < early[FL],
+        "{early:?} then {late:?}"
+    );
+    for c in late {
+        assert!((c.abs() - max_m).abs() < 1e-12, "{late:?}");
+    }
+}
