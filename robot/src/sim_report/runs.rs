@@ -241,14 +241,20 @@ pub fn execute(config: &RobotConfig, spec: &RunSpec) -> anyhow::Result<RunResult
     let offsets = config.control.gaits.get(measured).offsets_cycles;
     let metrics = acc.finish();
     let truth = [metrics.forward_speed_m_s, metrics.yaw_rate_rad_s];
+    let velocity = spec.velocity.map(|target| tally.finish(target, truth));
+    // A velocity run's setpoints are velocity drive's: their means over the window.
+    let (frequency_hz, amplitude, turn) = velocity
+        .map_or((spec.frequency_hz, spec.amplitude, spec.turn), |v| {
+            (v.mean_frequency_hz, v.mean_amplitude, v.mean_turn)
+        });
     Ok(RunResult {
-        velocity: spec.velocity.map(|target| tally.finish(target, truth)),
+        velocity,
         kind: spec.kind,
         gait: spec.gait.name(),
         to_gait: spec.to_gait.map(Gait::name),
-        frequency_hz: spec.frequency_hz,
-        amplitude: spec.amplitude,
-        turn: spec.turn,
+        frequency_hz,
+        amplitude,
+        turn,
         expected_lag_cycles: offsets.map(|o| (-o).rem_euclid(1.0)),
         terrain: spec.terrain.map(|(case, _)| case.name()),
         attitude_feedback: spec.terrain.map(|(_, feedback)| feedback),
