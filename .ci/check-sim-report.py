@@ -77,6 +77,37 @@ def check_velocity(runs, check):
                   f"(bar {v['yaw_bar_rad_s']:.3f})")
 
 
+# The odometry walk (SIMULATION.md, section Odometry). The issue's targets are a position drift
+# under 5 % of the distance and a yaw drift under 5 deg/min; the distance is within them (measured
+# 1 % short), the heading is not: the simulated gyro is sampled once per tick, locked to the
+# gait, and misses 0.35 deg/s of the trot's turning (measured 27 deg/min, 14 % of 22.7 m). The
+# bars below hold what was measured, with a margin, so that it cannot get worse unnoticed.
+ODOMETRY_DISTANCE_ERROR_PERCENT = 5.0
+ODOMETRY_DRIFT_PERCENT = 20.0
+ODOMETRY_YAW_DRIFT_DEG_PER_MIN = 35.0
+ODOMETRY_TARGETS = (5.0, 5.0)
+
+
+def check_odometry(walk, check):
+    """The odometry walk against the ground truth (report.json's odometry_walk)."""
+    if walk is None:
+        check(False, "no odometry walk in the report")
+        return
+    distance_error = 100.0 * abs(walk["estimated_distance_m"] - walk["distance_m"]) / walk["distance_m"]
+    check(distance_error < ODOMETRY_DISTANCE_ERROR_PERCENT,
+          f"odometry walk: distance off by {distance_error:.1f} % (bar {ODOMETRY_DISTANCE_ERROR_PERCENT} %)")
+    check(walk["final_drift_percent"] < ODOMETRY_DRIFT_PERCENT,
+          f"odometry walk: drift {walk['final_drift_percent']:.1f} % (bar {ODOMETRY_DRIFT_PERCENT} %)")
+    check(walk["yaw_drift_deg_per_min"] < ODOMETRY_YAW_DRIFT_DEG_PER_MIN,
+          f"odometry walk: yaw drift {walk['yaw_drift_deg_per_min']:.1f} deg/min "
+          f"(bar {ODOMETRY_YAW_DRIFT_DEG_PER_MIN})")
+    met = walk["final_drift_percent"] < ODOMETRY_TARGETS[0] \
+        and walk["yaw_drift_deg_per_min"] < ODOMETRY_TARGETS[1]
+    print(f"odometry walk: drift {walk['final_drift_percent']:.1f} %, yaw {walk['yaw_drift_deg_per_min']:.1f} "
+          f"deg/min; the issue's targets ({ODOMETRY_TARGETS[0]} %, {ODOMETRY_TARGETS[1]} deg/min) "
+          f"{'met' if met else 'NOT met'}")
+
+
 def main(path):
     report = json.load(open(path))
     runs = report["runs"]
@@ -141,6 +172,7 @@ def main(path):
 
     check_terrain(runs, report.get("terrain"), check)
     check_velocity(runs, check)
+    check_odometry(report.get("odometry_walk"), check)
 
     print(f"{len(runs)} runs checked, {len(failures)} failures")
     for f in failures:

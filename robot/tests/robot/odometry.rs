@@ -326,3 +326,87 @@ fn stance_is_the_back_sweep_of_each_gait_path() {
     };
     assert!(window.contains(0.2) && window.contains(TAU - 0.2) && !window.contains(0.6));
 }
+
+#[test]
+fn the_slip_scale_multiplies_the_leg_velocity_and_the_distance() {
+    let trot = SyntheticTrot {
+        speed_m_s: 0.3,
+        yaw_rate_rad_s: 0.0,
+    };
+    let mut odo = run(&trot, 0, SyntheticTrot::gyro);
+    for tick in 1..=250 {
+        let mut input = trot.input(tick as f64 * DT_S, trot.gyro());
+        input.slip_scale = 0.6;
+        odo.step(&input);
+    }
+    let e = odo.estimate();
+    assert!((e.velocity_m_s[0] - 0.18).abs() < 1e-9, "{e:?}");
+    assert!((e.position_m[0] - 0.9).abs() < 1e-9, "{e:?}");
+    assert!((e.distance_m - 0.9).abs() < 1e-9, "{e:?}");
+    // A scale that is not a positive number counts as none.
+    for bad in [0.0, -1.0, f64::NAN] {
+        let mut odo = run(&trot, 0, SyntheticTrot::gyro);
+        let mut input = trot.input(DT_S, trot.gyro());
+        input.slip_scale = bad;
+        let e = *odo.step(&input);
+        assert!((e.velocity_m_s[0] - 0.3).abs() < 1e-9, "scale {bad}: {e:?}");
+    }
+}
+
+#[test]
+fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign() {
+    use stoch_robot::core::config::{OdometryConfig, SlipScaleConfig};
+    use stoch_robot::core::slip::SlipScale;
+    let config = OdometryConfig {
+        slip_scale: [(
+            Gait::Trot,
+            SlipScaleConfig {
+                source: String::new(),
+                frequency_hz: vec![1.0, 2.0],
+                forward_scale: vec![0.8, 0.6],
+                backward_scale: vec![1.0, 0.9],
+            },
+        )]
+        .into(),
+    };
+    config.validate("control.odometry.").expect("a valid table");
+    let slip = SlipScale::new(&config);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0), 0.7));
+    assert!(close(slip.scale(Gait::Trot, 1.5, 0.5), 0.7));
+    assert!(close(slip.scale(Gait::Trot, 1.5, -1.0), 0.95));
+    assert!(close(slip.scale(Gait::Trot, 0.5, 1.0), 0.8), "end value below");
+    assert!(close(slip.scale(Gait::Trot, 3.0, -1.0), 0.9), "end value above");
+    assert!(close(slip.scale(Gait::Trot, f64::NAN, 1.0), 0.8));
+    assert!(close(slip.scale(Gait::Bound, 2.0, 1.0), 1.0), "no table: no correction");
+}
+
+#[test]
+fn a_bad_slip_table_is_refused_with_its_key() {
+    use stoch_robot::core::config::{default_trot_slip_scale, OdometryConfig};
+    let bad = |edit: fn(&mut stoch_robot::core::config::SlipScaleConfig), key: &str| {
+        let mut table = default_trot_slip_scale();
+        edit(&mut table);
+        let config = OdometryConfig {
+            slip_scale: [(Gait::Trot, table)].into(),
+        };
+        let error = config
+            .validate("control.odometry.")
+            .expect_err("refused")
+            .to_string();
+        assert!(error.contains(key), "{error}");
+    };
+    let key = "control.odometry.slip_scale.trot.";
+    bad(|t| t.forward_scale.push(1.0), &format!("{key}forward_scale"));
+    bad(|t| t.backward_scale[0] = 0.0, &format!("{key}backward_scale"));
+    bad(|t| t.frequency_hz.swap(0, 1), &format!("{key}frequency_hz"));
+    bad(|t| t.frequency_hz[0] = f64::NAN, &format!("{key}frequency_hz"));
+    bad(
+        |t| {
+            t.frequency_hz.clear();
+            t.forward_scale.clear();
+            t.backward_scale.clear();
+        },
+        &format!("{key}frequency_hz"),
+    );
+}
