@@ -375,10 +375,19 @@ fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign() {
     assert!(close(slip.scale(Gait::Trot, 1.5, 1.0), 0.7));
     assert!(close(slip.scale(Gait::Trot, 1.5, 0.5), 0.7));
     assert!(close(slip.scale(Gait::Trot, 1.5, -1.0), 0.95));
-    assert!(close(slip.scale(Gait::Trot, 0.5, 1.0), 0.8), "end value below");
-    assert!(close(slip.scale(Gait::Trot, 3.0, -1.0), 0.9), "end value above");
+    assert!(
+        close(slip.scale(Gait::Trot, 0.5, 1.0), 0.8),
+        "end value below"
+    );
+    assert!(
+        close(slip.scale(Gait::Trot, 3.0, -1.0), 0.9),
+        "end value above"
+    );
     assert!(close(slip.scale(Gait::Trot, f64::NAN, 1.0), 0.8));
-    assert!(close(slip.scale(Gait::Bound, 2.0, 1.0), 1.0), "no table: no correction");
+    assert!(
+        close(slip.scale(Gait::Bound, 2.0, 1.0), 1.0),
+        "no table: no correction"
+    );
 }
 
 #[test]
@@ -397,10 +406,19 @@ fn a_bad_slip_table_is_refused_with_its_key() {
         assert!(error.contains(key), "{error}");
     };
     let key = "control.odometry.slip_scale.trot.";
-    bad(|t| t.forward_scale.push(1.0), &format!("{key}forward_scale"));
-    bad(|t| t.backward_scale[0] = 0.0, &format!("{key}backward_scale"));
+    bad(
+        |t| t.forward_scale.push(1.0),
+        &format!("{key}forward_scale"),
+    );
+    bad(
+        |t| t.backward_scale[0] = 0.0,
+        &format!("{key}backward_scale"),
+    );
     bad(|t| t.frequency_hz.swap(0, 1), &format!("{key}frequency_hz"));
-    bad(|t| t.frequency_hz[0] = f64::NAN, &format!("{key}frequency_hz"));
+    bad(
+        |t| t.frequency_hz[0] = f64::NAN,
+        &format!("{key}frequency_hz"),
+    );
     bad(
         |t| {
             t.frequency_hz.clear();
