@@ -66,7 +66,8 @@ impl SlipScale {
         let column = if amplitude < 0.0 { 2 } else { 1 };
         let points = &table.points[..table.len];
         let (first, last) = (points[0], points[table.len - 1]);
-        if !(frequency_hz > first[0]) {
+        // A non-finite frequency takes the first point, as one below the table does.
+        if frequency_hz.is_nan() || frequency_hz <= first[0] {
             return first[column];
         }
         if frequency_hz >= last[0] {
