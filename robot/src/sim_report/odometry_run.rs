@@ -45,6 +45,10 @@ pub struct OdometryWalk {
     pub yaw_error_deg: f64,
     /// |yaw error| over the duration, deg/min.
     pub yaw_drift_deg_per_min: f64,
+    /// The plant's true yaw rate at the ticks' instants, summed over the ticks, deg: what a
+    /// perfect gyro read once a tick gives (it differs from `truth_yaw_change_deg` by what
+    /// the trunk turns between the samples, which no estimator fed one sample a tick sees).
+    pub sampled_truth_yaw_deg: f64,
     pub fell: bool,
 }
 
@@ -127,6 +131,11 @@ pub fn measure(samples: &[TickSample]) -> OdometryWalk {
         truth_yaw_change_deg: truth_yaw_rad.to_degrees(),
         yaw_error_deg,
         yaw_drift_deg_per_min: yaw_error_deg.abs() / (duration_s / 60.0).max(1e-9),
+        sampled_truth_yaw_deg: samples
+            .windows(2)
+            .map(|w| w[0].truth.yaw_rate_rad_s * (w[1].time_s - w[0].time_s))
+            .sum::<f64>()
+            .to_degrees(),
         fell: samples.iter().any(|s| s.truth.trunk_contact),
     }
 }
@@ -139,7 +148,8 @@ pub fn markdown(walk: &OdometryWalk) -> String {
         "## Odometry walk (trot 2 Hz, straight, left turn, straight, right turn, straight)\n\n\
          {:.1} m walked in {:.0} s (odometry: {:.1} m); position drift {:.2} m = {:.1} % of the \
          distance at the end, at most {:.2} m = {:.1} % along the way; yaw {:+.1}° of {:+.1}°, \
-         {:.2}°/min (bars: {MAX_DRIFT_PERCENT} % and {MAX_YAW_DRIFT_DEG_PER_MIN}°/min).\n",
+         {:.2}°/min (targets: {MAX_DRIFT_PERCENT} % and {MAX_YAW_DRIFT_DEG_PER_MIN}°/min). The \
+         plant's true yaw rate sampled once a tick sums to {:+.1}°.\n",
         walk.distance_m,
         walk.duration_s,
         walk.estimated_distance_m,
@@ -150,6 +160,7 @@ pub fn markdown(walk: &OdometryWalk) -> String {
         walk.yaw_error_deg,
         walk.truth_yaw_change_deg,
         walk.yaw_drift_deg_per_min,
+        walk.sampled_truth_yaw_deg,
     );
     md
 }
