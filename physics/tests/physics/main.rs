@@ -2,6 +2,7 @@
 //! (`stoch_robot::sim_report::SimRun`): standing, relaxing, walking, turning, determinism; the
 //! terrains and the pushes.
 
+mod imu;
 mod push;
 mod stand;
 mod terrain;
