@@ -9,7 +9,9 @@
 //! Prints, over the measured window (after 3 s of walking): the true mean pitch, the tilt of the
 //! mean of gravity alone in body axes (what an unbiased accelerometer mean would give), the mean
 //! specific force the plant reports at every 1 ms step and at the loop's samples, the loop's
-//! accelerometer mean and its attitude filter's mean pitch.
+//! accelerometer mean and its attitude filter's mean pitch; the same filter run on the plant's
+//! samples at the ticks and on each tick's mean of every step; and the specific force by step
+//! within the tick. A fourth argument sets the plant's accelerometer low-pass, Hz (44).
 
 use stoch_hardware::sim::Plant;
 use stoch_protocol::{Gait, Setpoints};
@@ -176,9 +178,21 @@ fn main() -> anyhow::Result<()> {
     let tau_s = 1.0 / (std::f64::consts::TAU * config.hardware.sim.physics.accel_filter_hz);
     let alpha = step_s / (step_s + tau_s);
     let mut previous = [0.0; 3];
+    // The loop's attitude filter (no magnetometer, no noise) on the samples at the ticks, and on
+    // the tick's mean of every step (what reading the MPU's FIFO and averaging it would give).
+    let beta = config.hardware.imu.filter_beta;
+    let mut at_ticks = stoch_hardware::drivers::AttitudeFilter::new(beta);
+    let mut averaged = stoch_hardware::drivers::AttitudeFilter::new(beta);
+    let (mut pitch_at_ticks, mut pitch_averaged) = (0.0, 0.0);
     for (k, target) in targets.iter().enumerate() {
-        for (i, slot) in by_step.iter_mut().enumerate() {
+        let (mut f_sum, mut w_sum) = ([0.0; 3], [0.0; 3]);
+        for slot in by_step.iter_mut() {
             plant.step(step_s, target);
+            let body = plant.body().expect("the physics plant has a body");
+            for j in 0..3 {
+                f_sum[j] += body.specific_force_body_m_s2[j] / steps as f64;
+                w_sum[j] += body.rate_body_rad_s[j] / steps as f64;
+            }
             let f = plant
                 .body()
                 .expect("the physics plant has a body")
@@ -188,14 +202,22 @@ fn main() -> anyhow::Result<()> {
             if k >= start {
                 slot.0.add(f);
                 slot.1.add(raw);
-                let _ = i;
                 let body = plant.body().expect("the physics plant has a body");
                 f_all.add(body.specific_force_body_m_s2);
                 grav_all.add(to_body(body.attitude_wxyz, [0.0, 0.0, g]));
             }
         }
+        let body = plant.body().expect("the physics plant has a body");
+        let a = at_ticks.update(
+            sim.dt_s(),
+            body.rate_body_rad_s,
+            body.specific_force_body_m_s2,
+            None,
+        );
+        let b = averaged.update(sim.dt_s(), w_sum, f_sum, None);
         if k >= start {
-            let body = plant.body().expect("the physics plant has a body");
+            pitch_at_ticks += a.map_or(0.0, |a| a.pitch_rad.to_degrees()) / n;
+            pitch_averaged += b.map_or(0.0, |b| b.pitch_rad.to_degrees()) / n;
             f_tick.add(body.specific_force_body_m_s2);
             grav_tick.add(to_body(body.attitude_wxyz, [0.0, 0.0, g]));
             let truth = plant.ground_truth().expect("truth");
@@ -210,6 +232,10 @@ fn main() -> anyhow::Result<()> {
     show("gravity alone in body axes, at the ticks", grav_tick.get());
     show("plant's specific force, every 1 ms", f_all.get());
     show("plant's specific force, at the ticks", f_tick.get());
+    println!(
+        "attitude filter's mean pitch: on the samples at the ticks {pitch_at_ticks:+.2} deg, \
+         on each tick's mean of every step {pitch_averaged:+.2} deg"
+    );
     println!("by 1 ms step within the tick (the loop samples after the last): filtered | raw");
     for (i, (f, raw)) in by_step.iter().enumerate() {
         let (f, raw) = (f.get(), raw.get());
