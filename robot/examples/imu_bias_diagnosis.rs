@@ -153,6 +153,13 @@ fn main() -> anyhow::Result<()> {
         "loop's accelerometer tilt per sample: mean {mean_tilt:+.2} deg, median {:+.2} deg",
         tilts.get(tilts.len() / 2).copied().unwrap_or(0.0)
     );
+    // An IMU r from the centre of mass would add a mean centripetal ω×(ω×r) of about |ω|²·r.
+    let rate_ms = window
+        .iter()
+        .map(|s| s.record.imu.gyro_rad_s.iter().map(|w| w * w).sum::<f64>())
+        .sum::<f64>()
+        / n;
+    println!("loop's gyro: mean |ω|² {rate_ms:.3} rad²/s²");
     let w = loop_gyro.get();
     println!(
         "loop's gyro mean (50 Hz) ({:+.4}, {:+.4}, {:+.4}) rad/s",
