@@ -179,6 +179,7 @@ fn main() -> anyhow::Result<()> {
         Mean::default(),
     );
     let mut max_dev: f64 = 0.0;
+    let mut clipped = 0;
     // The specific force by step within the tick (filtered, and the raw input recovered from the
     // one-pole filter's update), to see what is locked to the loop's 50 Hz.
     let mut by_step: Vec<(Mean, Mean)> = (0..steps).map(|_| Default::default()).collect();
@@ -226,6 +227,14 @@ fn main() -> anyhow::Result<()> {
             pitch_at_ticks += a.map_or(0.0, |a| a.pitch_rad.to_degrees()) / n;
             pitch_averaged += b.map_or(0.0, |b| b.pitch_rad.to_degrees()) / n;
             f_tick.add(body.specific_force_body_m_s2);
+            // The MPU's ±2 g range clips what is beyond it.
+            if body
+                .specific_force_body_m_s2
+                .iter()
+                .any(|f| f.abs() > 2.0 * g)
+            {
+                clipped += 1;
+            }
             grav_tick.add(to_body(body.attitude_wxyz, [0.0, 0.0, g]));
             let truth = plant.ground_truth().expect("truth");
             max_dev = max_dev.max((truth.pitch_rad - samples[k].truth.pitch_rad).abs());
@@ -243,6 +252,7 @@ fn main() -> anyhow::Result<()> {
         "attitude filter's mean pitch: on the samples at the ticks {pitch_at_ticks:+.2} deg, \
          on each tick's mean of every step {pitch_averaged:+.2} deg"
     );
+    println!("samples at the ticks beyond the MPU's ±2 g: {clipped}");
     println!("by 1 ms step within the tick (the loop samples after the last): filtered | raw");
     for (i, (f, raw)) in by_step.iter().enumerate() {
         let (f, raw) = (f.get(), raw.get());
