@@ -153,7 +153,7 @@ impl Default for OdometryInput {
 }
 
 /// The estimate after a tick (the fields of `telemetry/odometry`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OdometryEstimate {
     /// Start frame, x forward and y left at start, m.
     pub position_m: [f64; 2],
@@ -165,6 +165,15 @@ pub struct OdometryEstimate {
     pub distance_m: f64,
     /// The legs that made this tick's velocity.
     pub stance: [bool; LEG_COUNT],
+}
+
+/// What the estimator carries from tick to tick, for the flight recorder's keyframes: a replay
+/// that starts inside a run (velocity drive reads the estimate) must start from it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OdometryState {
+    pub last_stance_foot_m: [Option<[f64; 3]>; LEG_COUNT],
+    pub yaw_unwrapped_rad: f64,
+    pub estimate: OdometryEstimate,
 }
 
 /// The estimator's state: fixed-size, no allocation.
@@ -190,6 +199,22 @@ impl Odometry {
             yaw_unwrapped_rad: 0.0,
             estimate: OdometryEstimate::default(),
         }
+    }
+
+    /// The state a keyframe keeps (the rest comes from the configuration).
+    pub fn state(&self) -> OdometryState {
+        OdometryState {
+            last_stance_foot_m: self.last_stance_foot_m,
+            yaw_unwrapped_rad: self.yaw_unwrapped_rad,
+            estimate: self.estimate,
+        }
+    }
+
+    /// Puts back a state taken by [`Odometry::state`].
+    pub fn restore(&mut self, state: &OdometryState) {
+        self.last_stance_foot_m = state.last_stance_foot_m;
+        self.yaw_unwrapped_rad = state.yaw_unwrapped_rad;
+        self.estimate = state.estimate;
     }
 
     pub fn estimate(&self) -> &OdometryEstimate {

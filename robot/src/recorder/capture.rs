@@ -51,6 +51,9 @@ impl ControlLoop {
             modes: self.modes.snapshot(),
             watchdog: self.watchdog,
             faults: self.faults.clone(),
+            odometry: self.odometry.state(),
+            velocity: self.velocity.state(),
+            velocity_active: self.velocity_active,
         }
     }
 
@@ -64,6 +67,9 @@ impl ControlLoop {
         self.modes.restore(&snapshot.modes);
         self.watchdog = snapshot.watchdog;
         self.faults.clone_from(&snapshot.faults);
+        self.odometry.restore(&snapshot.odometry);
+        self.velocity.restore(&snapshot.velocity);
+        self.velocity_active = snapshot.velocity_active;
     }
 
     /// Before a tick: a keyframe every `keyframe_every_ticks`, and one before the first tick.

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! bytes 0..8    "STOCHREC"
-//!       8..10   format version, u16 little-endian (1)
+//!       8..10   format version, u16 little-endian (2)
 //!       10..14  body length n, u32 little-endian
 //!       14..14+n body: postcard of Recording (header, keyframe, frames)
 //!       then    CRC-32 (IEEE) of every byte before it, u32 little-endian
@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
 pub const MAGIC: &[u8; 8] = b"STOCHREC";
-pub const FORMAT_VERSION: u16 = 1;
+/// 2: the keyframe carries the odometry and velocity drive's state (version 1 did not).
+pub const FORMAT_VERSION: u16 = 2;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";
 /// The Zenoh encoding of a recording's bytes.

@@ -4,6 +4,8 @@
 //! allocating.
 
 use crate::core::controller::ControllerState;
+use crate::core::odometry::OdometryState;
+use crate::core::velocity::VelocityState;
 use crate::runtime::mailbox::DesiredState;
 use crate::runtime::mode_requests::ModeRequestReader;
 use crate::safety::modes::ModeState;
@@ -110,4 +112,8 @@ pub struct LoopSnapshot {
     pub modes: ModeState,
     pub watchdog: OperatorWatchdog,
     pub faults: FaultMonitor,
+    /// Velocity drive reads the odometry and keeps a PI state: both steer the gait.
+    pub odometry: OdometryState,
+    pub velocity: VelocityState,
+    pub velocity_active: bool,
 }

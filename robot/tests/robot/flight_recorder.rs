@@ -11,6 +11,7 @@ use stoch_hardware::sim::Fault;
 use stoch_protocol::status::RobotMode;
 use stoch_protocol::{Gait, Mode, Setpoints};
 use stoch_robot::config::RobotConfig;
+use stoch_robot::core::velocity::VelocityTarget;
 use stoch_robot::recorder::format::{decode, encode, Recording, RecordingError};
 use stoch_robot::recorder::history::History;
 use stoch_robot::recorder::replay::replay;
@@ -177,6 +178,58 @@ fn a_recording_that_starts_at_a_keyframe_inside_the_run_replays_too() {
         replay(&decode(&encode(&recording).expect("encodes")).expect("decodes")).expect("replays");
     assert_eq!(report.difference, None);
     assert_eq!(report.ticks, 180);
+}
+
+#[test]
+fn a_velocity_drive_recording_that_starts_mid_walk_replays_too() {
+    // Velocity drive steers the gait from the odometry and its PI's state, so a replay from a
+    // keyframe taken mid-walk must start from both, or its frequency and turn drift apart.
+    let config = RobotConfig::default();
+    let mut rig = LoopRig::with_config(config.clone());
+    let (tap, mut feed) = tap(config.rate_hz);
+    rig.control.set_recorder(tap);
+    rig.heartbeats(Some(5));
+    rig.mode(Mode::Walk);
+    rig.desired.velocity = Some(VelocityTarget {
+        forward_m_s: 0.3,
+        yaw_rate_rad_s: 0.4,
+    });
+    rig.setpoints(rig.desired.setpoints);
+    for _ in 0..280 {
+        rig.run(1);
+        discard(&mut feed);
+    }
+    let mut history = History::new(config.rate_hz);
+    for _ in 0..200 {
+        rig.run(1);
+        history.drain(&mut feed, |_| {});
+    }
+    let stretch = history.stretch().expect("a stretch");
+    assert_eq!(stretch.keyframe.tick, 300);
+    assert!(
+        stretch.keyframe.velocity_active,
+        "velocity drive in force at the keyframe"
+    );
+    assert!(stretch.keyframe.odometry.estimate.distance_m > 0.0);
+    let recording = Recording {
+        keyframe: stretch.keyframe,
+        frames: stretch.frames,
+        ..walk_recording().clone()
+    };
+    let report =
+        replay(&decode(&encode(&recording).expect("encodes")).expect("decodes")).expect("replays");
+    assert_eq!(report.difference, None);
+    assert_eq!(report.ticks, 180);
+
+    // Without the odometry's and the PI's state the same stretch does not replay.
+    let mut forgetful = recording.clone();
+    forgetful.keyframe.odometry = Default::default();
+    forgetful.keyframe.velocity = Default::default();
+    let report = replay(&forgetful).expect("replays");
+    assert!(
+        report.difference.is_some(),
+        "the keyframe's velocity state is what the replay needs"
+    );
 }
 
 fn discard(feed: &mut RecorderFeed) {
