@@ -12,6 +12,7 @@ use stoch_protocol::status::RobotMode;
 use stoch_protocol::Mode;
 use stoch_robot::config::RobotConfig;
 use stoch_robot::core::servo::PwmTiming;
+use stoch_robot::core::velocity::VelocityTarget;
 use stoch_robot::core::Controller;
 use stoch_robot::runtime::clock::{monotonic_now_ns, Clock};
 use stoch_robot::runtime::control_loop::{channels, ControlLoop, LoopStats};
@@ -31,6 +32,9 @@ pub struct LoopOptions {
     /// Run cyclictest after the loop instead of beside it.
     pub sequential: bool,
     pub require_cyclictest: bool,
+    /// Walk in velocity drive (a 0.3 m/s `cmd/velocity`) with the attitude feedback on, to
+    /// set the closed loop's cost beside the open loop's.
+    pub closed_loop: bool,
 }
 
 /// The real clock, also recording each wake-up's lateness from the deadline it slept to, as
@@ -66,11 +70,12 @@ struct LoopRun {
 
 /// Runs the loop for `ticks` ticks; a helper thread plays the network side (heartbeats at
 /// 10 Hz, draining telemetry), woken by the loop after every tick as the publisher is.
-fn run_loop(rate_hz: f64, ticks: u64, priority: i32) -> Result<LoopRun, String> {
-    let config = RobotConfig {
+fn run_loop(rate_hz: f64, ticks: u64, priority: i32, closed_loop: bool) -> Result<LoopRun, String> {
+    let mut config = RobotConfig {
         rate_hz,
         ..RobotConfig::default()
     };
+    config.control.attitude.enabled = closed_loop;
     let prescale = PwmTiming::new(
         config.control.pwm.oscillator_hz,
         config.control.pwm.frequency_hz,
@@ -88,6 +93,10 @@ fn run_loop(rate_hz: f64, ticks: u64, priority: i32) -> Result<LoopRun, String> 
         },
         heartbeats: 1,
         operator_token: OperatorToken::Present,
+        velocity: closed_loop.then_some(VelocityTarget {
+            forward_m_s: 0.3,
+            yaw_rate_rad_s: 0.0,
+        }),
         ..DesiredState::default()
     };
     let (loop_side, mut ends) = channels(desired);
@@ -169,7 +178,7 @@ pub fn run(options: &LoopOptions) -> Section {
             Err(e) => ct_error = Some(e),
         }
     }
-    let ours = match run_loop(rate, ticks, options.priority) {
+    let ours = match run_loop(rate, ticks, options.priority, options.closed_loop) {
         Ok(r) => r,
         Err(e) => return Section::failed("loop", e),
     };
@@ -213,10 +222,15 @@ fn report(o: &LoopOptions, ticks: u64, r: &LoopRun, ct: Option<&CyclictestResult
         "memory not locked"
     };
     let when = if o.sequential { "after" } else { "beside" };
+    let drive = if o.closed_loop {
+        "velocity drive and attitude feedback"
+    } else {
+        "setpoints, attitude feedback off"
+    };
     let mut s = Section::new(
         "loop",
         format!(
-            "loop timing: {} Hz for {:.0} s ({ticks} ticks), {rt}, {locked}; cyclictest {when} it",
+            "loop timing: {} Hz for {:.0} s ({ticks} ticks, {drive}), {rt}, {locked}; cyclictest {when} it",
             o.rate_hz, o.seconds
         ),
     );

@@ -57,6 +57,9 @@ pub struct BenchArgs {
     /// Fail when cyclictest is missing or fails.
     #[arg(long)]
     require_cyclictest: bool,
+    /// `loop`: walk in velocity drive with the attitude feedback on (the closed loop's cost).
+    #[arg(long)]
+    closed_loop: bool,
     /// The Python interpreter for the numpy tick (default: $STOCH_BENCH_PYTHON,
     /// target/venv-bench/bin/python, python3).
     #[arg(long, value_name = "PATH")]
@@ -122,6 +125,7 @@ fn run_one(which: Which, a: &BenchArgs) -> Section {
             priority: a.priority,
             sequential: a.sequential_cyclictest,
             require_cyclictest: a.require_cyclictest,
+            closed_loop: a.closed_loop,
         }),
         Which::Latency => latency::run(&latency::LatencyOptions {
             seconds: a.seconds(60.0),
