@@ -235,6 +235,10 @@ pub struct SendOptions {
     pub operator: Option<String>,
 }
 
+/// How long `send mode reset` waits for the robot's refusal after a status that shows no
+/// e-stop latched, when it has not seen one latched: the refusal follows within a tick or two.
+const RESET_REFUSAL_GRACE: Duration = Duration::from_secs(1);
+
 /// Runs `send`; on success returns the sentence to print.
 pub async fn send(options: &SendOptions) -> Result<String, SendError> {
     let request = parse_request(options.setting, &options.value, options.local_check)
@@ -272,17 +276,47 @@ async fn send_on(
     tracing::info!("published {} = {}", kind.suffix(), options.value);
     let deadline = Instant::now() + options.timeout;
     let mut last_status: Option<Status> = None;
-    while let Ok(Some(message)) = tokio::time::timeout_at(deadline, rx.recv()).await {
+    // A status sent before the robot handled the command can already look like it in force.
+    // For most commands that is true anyway; a reset with nothing latched is refused, so an
+    // unlatched status confirms it only after a latched one, or once the refusal had time.
+    let mut saw_latched = false;
+    let mut unconfirmed: Option<(Instant, Status)> = None;
+    let in_force_line = |c: &Command, s: &Status| {
+        format!(
+            "robot {robot}: {} {} in force ({})",
+            kind.suffix(),
+            shown_value(c),
+            describe_status(s)
+        )
+    };
+    loop {
+        let wake = unconfirmed
+            .as_ref()
+            .map_or(deadline, |(t, _)| (*t).min(deadline));
+        let message = match tokio::time::timeout_at(wake, rx.recv()).await {
+            Ok(Some(message)) => message,
+            Ok(None) => break,
+            Err(_) => match (unconfirmed.take(), request) {
+                (Some((_, s)), Request::Command(c)) => return Ok(in_force_line(c, &s)),
+                _ => break,
+            },
+        };
         match (message, request) {
-            (Message::Status(s), Request::Command(c)) if in_force(c, &s) => {
-                return Ok(format!(
-                    "robot {robot}: {} {} in force ({})",
-                    kind.suffix(),
-                    shown_value(c),
-                    describe_status(&s)
-                ));
+            (Message::Status(s), Request::Command(c @ Command::Mode(Mode::Reset)))
+                if in_force(c, &s) && !saw_latched =>
+            {
+                if unconfirmed.is_none() {
+                    unconfirmed = Some((Instant::now() + RESET_REFUSAL_GRACE, s.clone()));
+                }
+                last_status = Some(s);
             }
-            (Message::Status(s), _) => last_status = Some(s),
+            (Message::Status(s), Request::Command(c)) if in_force(c, &s) => {
+                return Ok(in_force_line(c, &s));
+            }
+            (Message::Status(s), _) => {
+                saw_latched |= s.estop_latched;
+                last_status = Some(s);
+            }
             (Message::Event(e), _)
                 if e.kind == EventKind::Rejected && e.key.as_deref() == Some(kind.suffix()) =>
             {
