@@ -7,12 +7,15 @@
 //! gait and its setpoints, which the robot knows, so the table is indexed by them.
 
 use super::config::{OdometryConfig, MAX_SLIP_POINTS};
+use super::velocity_map::interpolate_clamped;
 use stoch_protocol::Gait;
 
-/// One gait's table: frequency, forward scale, backward scale.
+/// One gait's table: frequency, and the forward and backward scales at it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Table {
-    points: [[f64; 3]; MAX_SLIP_POINTS],
+    frequency_hz: [f64; MAX_SLIP_POINTS],
+    forward: [f64; MAX_SLIP_POINTS],
+    backward: [f64; MAX_SLIP_POINTS],
     len: usize,
 }
 
@@ -37,49 +40,45 @@ impl SlipScale {
     pub fn new(config: &OdometryConfig) -> Self {
         let mut scale = SlipScale::default();
         for (gait, table) in &config.slip_scale {
-            let mut points = [[0.0; 3]; MAX_SLIP_POINTS];
+            let mut t = Table {
+                frequency_hz: [0.0; MAX_SLIP_POINTS],
+                forward: [0.0; MAX_SLIP_POINTS],
+                backward: [0.0; MAX_SLIP_POINTS],
+                len: 0,
+            };
             let rows = table
                 .frequency_hz
                 .iter()
                 .zip(&table.forward_scale)
                 .zip(&table.backward_scale)
                 .take(MAX_SLIP_POINTS);
-            let mut len = 0;
             for ((f, fwd), back) in rows {
-                points[len] = [*f, *fwd, *back];
-                len += 1;
+                t.frequency_hz[t.len] = *f;
+                t.forward[t.len] = *fwd;
+                t.backward[t.len] = *back;
+                t.len += 1;
             }
-            if len > 0 {
-                scale.tables[gait.index()] = Some(Table { points, len });
+            if t.len > 0 {
+                scale.tables[gait.index()] = Some(t);
             }
         }
         scale
     }
 
     /// What the no-slip leg velocity is multiplied by while walking `gait` at these setpoints:
-    /// linear in frequency between the table's points (the end values outside them), the
-    /// forward column for a positive amplitude, the backward one for a negative.
+    /// linear in frequency between the table's points (the end values outside them, and the
+    /// first for a non-finite frequency), the forward column for a positive amplitude, the
+    /// backward one for a negative.
     pub fn scale(&self, gait: Gait, frequency_hz: f64, amplitude: f64) -> f64 {
-        let Some(table) = self.tables[gait.index()] else {
+        let Some(table) = &self.tables[gait.index()] else {
             return 1.0;
         };
-        let column = if amplitude < 0.0 { 2 } else { 1 };
-        let points = &table.points[..table.len];
-        let (first, last) = (points[0], points[table.len - 1]);
-        // A non-finite frequency takes the first point, as one below the table does.
-        if frequency_hz.is_nan() || frequency_hz <= first[0] {
-            return first[column];
-        }
-        if frequency_hz >= last[0] {
-            return last[column];
-        }
-        for pair in points.windows(2) {
-            let (a, b) = (pair[0], pair[1]);
-            if frequency_hz <= b[0] {
-                let t = (frequency_hz - a[0]) / (b[0] - a[0]);
-                return a[column] + t * (b[column] - a[column]);
-            }
-        }
-        last[column]
+        let column = if amplitude < 0.0 {
+            &table.backward
+        } else {
+            &table.forward
+        };
+        let n = table.len;
+        interpolate_clamped(&table.frequency_hz[..n], &column[..n], frequency_hz)
     }
 }

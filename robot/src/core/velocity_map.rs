@@ -49,27 +49,29 @@ impl MonotoneTable {
 
     /// y at `x`, linear between points, clamped to the table's ends.
     pub fn forward(&self, x: f64) -> f64 {
-        Self::interpolate(&self.x[..self.len], &self.y[..self.len], x)
+        interpolate_clamped(&self.x[..self.len], &self.y[..self.len], x)
     }
 
     /// The x at which y is `y`, linear between points, clamped to the table's ends.
     pub fn inverse(&self, y: f64) -> f64 {
-        Self::interpolate(&self.y[..self.len], &self.x[..self.len], y)
+        interpolate_clamped(&self.y[..self.len], &self.x[..self.len], y)
     }
+}
 
-    fn interpolate(from: &[f64], to: &[f64], at: f64) -> f64 {
-        let n = from.len();
-        if at.is_nan() || at <= from[0] {
-            return to[0];
-        }
-        if at >= from[n - 1] {
-            return to[n - 1];
-        }
-        let upper = from.partition_point(|v| *v < at).clamp(1, n - 1);
-        let (x0, x1) = (from[upper - 1], from[upper]);
-        let t = (at - x0) / (x1 - x0);
-        to[upper - 1] + t * (to[upper] - to[upper - 1])
+/// `to` at `at` over the increasing column `from`, linear between points, the end values
+/// outside them (NaN takes the first). `from` and `to` are equally long and not empty.
+pub(super) fn interpolate_clamped(from: &[f64], to: &[f64], at: f64) -> f64 {
+    let n = from.len();
+    if at.is_nan() || at <= from[0] {
+        return to[0];
     }
+    if at >= from[n - 1] {
+        return to[n - 1];
+    }
+    let upper = from.partition_point(|v| *v < at).clamp(1, n - 1);
+    let (x0, x1) = (from[upper - 1], from[upper]);
+    let t = (at - x0) / (x1 - x0);
+    to[upper - 1] + t * (to[upper] - to[upper - 1])
 }
 
 /// Frequency, amplitude and turn for a velocity: what the map says to set.
