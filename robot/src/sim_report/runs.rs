@@ -48,6 +48,21 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
+    /// The report's reference run, which the others vary: trot at 2 Hz, full stride, straight,
+    /// 3 s of settling and a 20 s window.
+    pub const BASE: RunSpec = RunSpec {
+        kind: RunKind::Gait,
+        gait: Gait::Trot,
+        to_gait: None,
+        frequency_hz: 2.0,
+        amplitude: 1.0,
+        turn: 0.0,
+        settle_s: 3.0,
+        measure_s: 20.0,
+        terrain: None,
+        velocity: None,
+    };
+
     /// `kind gait[>gait] frequency`, e.g. `transition trot>bound 2.0`.
     pub fn label(&self) -> String {
         let kind = match self.kind {
@@ -108,18 +123,7 @@ pub struct RunResult {
 /// Which runs: `quick` keeps one frequency per gait and a few transitions (for tests and CI
 /// smoke runs); the full set is what SIMULATION.md reports.
 pub fn plan(quick: bool) -> Vec<RunSpec> {
-    let base = RunSpec {
-        kind: RunKind::Gait,
-        gait: Gait::Trot,
-        to_gait: None,
-        frequency_hz: 2.0,
-        amplitude: 1.0,
-        turn: 0.0,
-        settle_s: 3.0,
-        measure_s: 20.0,
-        terrain: None,
-        velocity: None,
-    };
+    let base = RunSpec::BASE;
     let mut runs = Vec::new();
     let frequencies: &[f64] = if quick {
         &[2.0]

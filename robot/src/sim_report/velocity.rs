@@ -170,16 +170,9 @@ pub fn markdown(results: &[RunResult]) -> String {
 /// be monotone), and the table stops at the fastest frequency.
 pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
     let base = RunSpec {
-        kind: RunKind::Gait,
-        gait: Gait::Trot,
-        to_gait: None,
-        frequency_hz: 2.0,
-        amplitude: 1.0,
-        turn: 0.0,
         settle_s: SETTLE_S,
         measure_s: MEASURE_S,
-        terrain: None,
-        velocity: None,
+        ..RunSpec::BASE
     };
     let frequencies = [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75];
     let mut speed = Vec::new();
