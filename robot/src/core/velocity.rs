@@ -24,12 +24,8 @@ use super::controller::MAX_DT_S;
 use super::velocity_map::{GaitCommand, VelocityMap};
 use stoch_protocol::Gait;
 
-/// What velocity drive is asked to track (the core's copy of `cmd/velocity`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct VelocityTarget {
-    pub forward_m_s: f64,
-    pub yaw_rate_rad_s: f64,
-}
+/// What velocity drive is asked to track: the validated `cmd/velocity` itself.
+pub type VelocityTarget = stoch_protocol::VelocityCommand;
 
 /// The robot's own estimate of its motion this tick (the odometry's, never ground truth).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

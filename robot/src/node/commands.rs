@@ -18,7 +18,6 @@ use stoch_protocol::status::{
 };
 use stoch_protocol::{
     decode_command_at, decode_sender, Command, CommandError, DriveMode, Gait, Heartbeat,
-    VelocityCommand,
 };
 
 /// Which gaits of `config` have a velocity map, in `Gait::ALL` order.
@@ -221,10 +220,7 @@ impl NodeState {
             } else {
                 DriveMode::Setpoints
             },
-            velocity: report.velocity.map(|v| VelocityCommand {
-                forward_m_s: v.forward_m_s,
-                yaw_rate_rad_s: v.yaw_rate_rad_s,
-            }),
+            velocity: report.velocity,
             ..Status::default()
         };
         status.set_setpoints(report.setpoints);
@@ -361,10 +357,7 @@ impl NodeState {
                     let who = (sender.as_deref(), holder.as_deref());
                     return self.reject(now_ns, key, RejectReason::OutOfRange, who, message);
                 }
-                self.desired.velocity = Some(crate::core::velocity::VelocityTarget {
-                    forward_m_s: v.forward_m_s,
-                    yaw_rate_rad_s: v.yaw_rate_rad_s,
-                });
+                self.desired.velocity = Some(*v);
             }
             setpoint => {
                 self.desired.setpoints.apply(setpoint);
