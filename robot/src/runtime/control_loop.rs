@@ -156,8 +156,8 @@ pub struct ControlLoop {
     health_every_ticks: u64,
     pub stats: LoopStats,
     recorder: Option<crate::recorder::RecorderTap>,
-    /// Dead reckoning from the encoders and the IMU, for `telemetry/odometry`: it only
-    /// observes, so the flight recorder's keyframes leave it out and replay stays exact.
+    /// Dead reckoning from the encoders and the IMU, for `telemetry/odometry` and velocity
+    /// drive, which steers by it (so the flight recorder's keyframes carry its state).
     odometry: Odometry,
     stance_windows: StanceWindows,
     /// The attitude feedback law; its memory is in the controller's state (keyframes carry it).
