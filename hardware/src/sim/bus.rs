@@ -198,7 +198,7 @@ impl SimWorld {
         };
         run_ops(device, ops);
         if target == Target::Mpu && self.mpu.wants_sample() {
-            self.sample_imu();
+            self.latch_first_imu_sample();
         }
     }
 

@@ -111,8 +111,8 @@ impl SimWorld {
         self.time_s
     }
 
-    /// Steps the servos, the ADC and magnetometer timers and the body by `dt_s`, then latches a
-    /// new IMU sample. Non-positive or non-finite steps do nothing.
+    /// Steps the servos, the body, the IMU's filter and sample clock, and the ADC and
+    /// magnetometer timers by `dt_s`. Non-positive or non-finite steps do nothing.
     pub fn advance(&mut self, dt_s: f64) {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return;
@@ -122,7 +122,6 @@ impl SimWorld {
         for _ in 0..steps as usize {
             self.substep(step_s);
         }
-        self.sample_imu();
     }
 
     fn substep(&mut self, dt_s: f64) {
@@ -137,6 +136,10 @@ impl SimWorld {
             let turn = UnitQuaternion::from_scaled_axis(self.body_rate_rad_s * dt_s);
             self.attitude *= turn;
         }
+        let (accel, gyro) = self.true_imu_signals();
+        if self.mpu.sense(dt_s, accel, gyro) {
+            self.record_imu_sample(true);
+        }
         for index in 0..2 {
             let inputs = core::array::from_fn(|input| self.switch_voltage(4 * index + input));
             self.adcs[index].advance(dt_s, inputs);
@@ -148,21 +151,38 @@ impl SimWorld {
         self.time_s += dt_s;
     }
 
-    /// Latches accel, gyro and temperature (with bias and noise) into the MPU, if it is awake.
-    pub(crate) fn sample_imu(&mut self) {
+    /// What the MPU's sensing elements feel before its filter: the specific force and rate
+    /// (sensor frame) plus the configured biases.
+    fn true_imu_signals(&self) -> ([f64; 3], [f64; 3]) {
         let gravity = Vector3::new(0.0, 0.0, self.imu.gravity_mps2);
         let specific_force = self
             .specific_force_body_m_s2
             .unwrap_or_else(|| self.attitude.inverse_transform_vector(&gravity));
+        let accel = core::array::from_fn(|i| specific_force[i] + self.imu.accel_bias_mps2[i]);
+        let gyro = core::array::from_fn(|i| self.body_rate_rad_s[i] + self.imu.gyro_bias_rad_s[i]);
+        (accel, gyro)
+    }
+
+    /// Latches the first sample of a chip that just woke (the data registers only), so a read
+    /// straight after init sees the body rather than zeros.
+    pub(crate) fn latch_first_imu_sample(&mut self) {
+        self.record_imu_sample(false);
+    }
+
+    /// Takes a sample of the MPU's filter output with white noise added (the configured noise
+    /// is that of a reported sample), into the data registers and, if `into_fifo`, the FIFO.
+    fn record_imu_sample(&mut self, into_fifo: bool) {
+        let (accel_true, gyro_true) = self.true_imu_signals();
+        let (accel_filtered, gyro_filtered) = self.mpu.filtered(accel_true, gyro_true);
         let accel_noise = self.rng.gaussian3(self.imu.accel_noise_mps2);
         let gyro_noise = self.rng.gaussian3(self.imu.gyro_noise_rad_s);
-        let accel = core::array::from_fn(|i| {
-            specific_force[i] + self.imu.accel_bias_mps2[i] + accel_noise[i]
-        });
-        let gyro = core::array::from_fn(|i| {
-            self.body_rate_rad_s[i] + self.imu.gyro_bias_rad_s[i] + gyro_noise[i]
-        });
-        self.mpu.set_sample(accel, gyro, self.imu.temperature_c);
+        let accel = core::array::from_fn(|i| accel_filtered[i] + accel_noise[i]);
+        let gyro = core::array::from_fn(|i| gyro_filtered[i] + gyro_noise[i]);
+        if into_fifo {
+            self.mpu.record_sample(accel, gyro, self.imu.temperature_c);
+        } else {
+            self.mpu.set_sample(accel, gyro, self.imu.temperature_c);
+        }
     }
 
     /// The field in the AK8975's axes (the body's y, x, -z), with noise.
@@ -238,6 +258,7 @@ impl SimWorld {
     /// Sets the body's attitude (roll, pitch, yaw in radians).
     pub fn set_attitude_rad(&mut self, roll: f64, pitch: f64, yaw: f64) {
         self.attitude = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+        self.mpu.reset_filter();
     }
 
     /// The body's attitude (roll, pitch, yaw).
@@ -249,6 +270,7 @@ impl SimWorld {
     /// Spins the body at a constant body-frame rate (the gyro reports it).
     pub fn set_body_rate_rad_s(&mut self, rate_rad_s: [f64; 3]) {
         self.body_rate_rad_s = Vector3::from(rate_rad_s);
+        self.mpu.reset_filter();
     }
 
     /// Ground truth of the body, when the plant simulates one (the physics plant).
