@@ -12,6 +12,9 @@ use stoch_hardware::{
     SimHardware, SimWorld, JOINT_COUNT,
 };
 
+#[path = "hardware/imu_fifo.rs"]
+mod imu_fifo;
+
 // ---------------------------------------------------------------------------------------------
 // Allocation counting (per thread, so parallel tests do not disturb each other).
 
@@ -684,8 +687,8 @@ fn a_tick_is_a_bounded_number_of_i2c_transactions() {
         );
         most = most.max(entries.len());
     }
-    // Servo write 1, MPU burst 1, magnetometer at most 3, each ADS1115 at most 4.
-    assert!(most <= 13, "{most} transactions in one tick");
+    // Servo write 1, MPU FIFO count and frames 2, magnetometer at most 3, each ADS1115 at most 4.
+    assert!(most <= 14, "{most} transactions in one tick");
 }
 
 #[test]
