@@ -22,7 +22,6 @@ pub struct PhysicsPlant {
     ranges_rad: [(f64, f64); JOINT_COUNT],
     stop_stiffness_n_m_per_rad: f64,
     stop_damping_n_m_s_per_rad: f64,
-    accel_filter_hz: f64,
     gravity_m_s2: f64,
     stuck_rad: [Option<f64>; JOINT_COUNT],
     angles_rad: [f64; JOINT_COUNT],
@@ -68,7 +67,6 @@ impl PhysicsPlant {
             ranges_rad: core::array::from_fn(|joint| range(&sim.servos[joint])),
             stop_stiffness_n_m_per_rad: params.stop_stiffness_n_m_per_rad,
             stop_damping_n_m_s_per_rad: params.stop_damping_n_m_s_per_rad,
-            accel_filter_hz: params.accel_filter_hz,
             gravity_m_s2: sim.imu.gravity_mps2,
             stuck_rad: [None; JOINT_COUNT],
             angles_rad: [0.0; JOINT_COUNT],
@@ -228,16 +226,14 @@ impl PhysicsPlant {
         trunk.add_torque(trunk_torque, true);
     }
 
-    /// Specific force at the centre of mass, low-passed like the MPU-9150's digital filter.
+    /// Specific force at the centre of mass over the last step (its mean acceleration minus
+    /// gravity, in body axes), unfiltered: the simulated MPU applies its own low-pass.
     fn update_specific_force(&mut self, dt_s: f64) {
         let trunk = self.trunk();
         let velocity = trunk.linvel();
         let acceleration = (velocity - self.com_velocity_m_s) / dt_s;
         let world = acceleration + Vector::new(0.0, 0.0, self.gravity_m_s2);
-        let body = trunk.rotation().inverse() * world;
-        let tau_s = 1.0 / (core::f64::consts::TAU * self.accel_filter_hz);
-        let alpha = dt_s / (dt_s + tau_s);
-        self.specific_force_body_m_s2 += (body - self.specific_force_body_m_s2) * alpha;
+        self.specific_force_body_m_s2 = trunk.rotation().inverse() * world;
         self.com_velocity_m_s = velocity;
     }
 

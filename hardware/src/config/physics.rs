@@ -63,8 +63,6 @@ pub struct PhysicsParams {
     /// The mechanical stops at each servo's `min_rad`/`max_rad`: a stiff spring and damper.
     pub stop_stiffness_n_m_per_rad: f64,
     pub stop_damping_n_m_s_per_rad: f64,
-    /// Corner of the accelerometer's low-pass (the MPU-9150's 44 Hz digital low-pass setting).
-    pub accel_filter_hz: f64,
     /// Rapier solver iterations per 1 ms step: 1 runs 3x faster than rapier's default 4 and
     /// moves the trot's speed by under 5 % (SIMULATION.md, section Solver).
     pub solver_iterations: usize,
@@ -94,7 +92,6 @@ impl Default for PhysicsParams {
             limp_damping_n_m_s_per_rad: 0.02,
             stop_stiffness_n_m_per_rad: 100.0,
             stop_damping_n_m_s_per_rad: 1.0,
-            accel_filter_hz: 44.0,
             solver_iterations: 1,
             terrain: TerrainConfig::default(),
             pushes: Vec::new(),
@@ -124,7 +121,6 @@ impl PhysicsParams {
                 "stop_stiffness_n_m_per_rad",
                 self.stop_stiffness_n_m_per_rad,
             ),
-            ("accel_filter_hz", self.accel_filter_hz),
         ];
         for (name, value) in positive {
             check_positive(&key(name), value)?;
