@@ -33,10 +33,10 @@ impl Default for AttitudeConfig {
     fn default() -> Self {
         AttitudeConfig {
             enabled: false,
-            roll_gain: 0.2,
-            pitch_gain: 0.0,
+            roll_gain: 0.5,
+            pitch_gain: 0.5,
             roll_rate_gain_s: 0.06,
-            pitch_rate_gain_s: 0.0,
+            pitch_rate_gain_s: 0.06,
             roll_integral_gain_per_s: 1.0,
             pitch_integral_gain_per_s: 1.0,
             max_correction_m: 0.03,
