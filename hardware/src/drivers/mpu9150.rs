@@ -78,7 +78,7 @@ pub const DLPF_44_HZ: u8 = 0x03;
 /// registers are, so a frame decodes like a burst.
 pub const FIFO_ALL_CHANNELS: u8 =
     fifo_en::TEMP | fifo_en::XG | fifo_en::YG | fifo_en::ZG | fifo_en::ACCEL;
-/// The FIFO's size; 1024 is not a whole number of frames, so a count that is not one means the
+/// The FIFO's size; 1024 is not a whole number of frames, so a count above 73 frames means the
 /// FIFO overflowed and the frame boundaries are lost.
 pub const FIFO_CAPACITY_BYTES: usize = 1024;
 /// The most whole frames the FIFO holds (73, 365 ms at 200 Hz).
@@ -150,7 +150,10 @@ where
             .write_read(self.address, &[reg::FIFO_COUNT_H], &mut count)
             .map_err(|e| self.error(&e))?;
         let count_bytes = usize::from(u16::from_be_bytes(count));
-        if count_bytes % BURST_BYTES != 0 || count_bytes > FIFO_CAPACITY_BYTES {
+        // Past 73 whole frames the FIFO has overflowed (1024 is not a whole number of frames)
+        // and its oldest frame is cut. Below that, a count that is not a whole number of frames
+        // means a frame is being written: the whole ones are read, the rest waits for next time.
+        if count_bytes > FIFO_MAX_FRAMES * BURST_BYTES {
             tracing::debug!(count_bytes, "MPU FIFO overflowed; emptied");
             self.write_register(reg::USER_CTRL, user_ctrl::FIFO_RESET)?;
             self.write_register(reg::USER_CTRL, user_ctrl::FIFO_EN)?;
