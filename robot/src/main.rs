@@ -131,8 +131,9 @@ struct SimReportArgs {
     /// One frequency per gait and only the transitions from trot (a smoke run).
     #[arg(long)]
     quick: bool,
-    /// Only the runs whose label (`kind gait[>gait] frequency`, e.g. `gait trot 2.5`) contains
-    /// this text.
+    /// Only the runs whose label contains this text: `kind gait[>gait] frequency` (e.g. `gait
+    /// trot 2.5`), a terrain run's terrain and loop (`terrain trot 2.0 rough feedback`), a
+    /// velocity run's command (`velocity trot 0.30 +0.50`), or `odometry walk`.
     #[arg(long, value_name = "TEXT")]
     only: Option<String>,
     /// Measure the trot's velocity map instead (about 16 runs) and print it as the TOML table

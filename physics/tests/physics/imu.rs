@@ -110,7 +110,8 @@ fn a_trots_specific_force_averaged_every_step_points_along_the_mean_up() {
         ..Setpoints::default()
     });
     // Every tick's servo targets from the first, to replay them on a second plant where every
-    // 1 ms step can be read (the loop reads the IMU once per 20 ms tick).
+    // 1 ms step can be read (the loop reads the IMU once per 20 ms tick, as the mean of the
+    // MPU FIFO's samples since the last read).
     let mut ticks: Vec<TickSample> = Vec::new();
     sim.mode(Mode::Walk);
     while sim.robot_mode() != RobotMode::Walk {

@@ -47,7 +47,8 @@ pub struct OdometryWalk {
     pub yaw_drift_deg_per_min: f64,
     /// The plant's true yaw rate at the ticks' instants, summed over the ticks, deg: what a
     /// perfect gyro read once a tick gives (it differs from `truth_yaw_change_deg` by what
-    /// the trunk turns between the samples, which no estimator fed one sample a tick sees).
+    /// the trunk turns between the samples, which no estimator fed one sample a tick sees; the
+    /// IMU driver averages the MPU's FIFO over the tick for that reason).
     pub sampled_truth_yaw_deg: f64,
     pub fell: bool,
 }
@@ -149,7 +150,7 @@ pub fn markdown(walk: &OdometryWalk) -> String {
          {:.1} m walked in {:.0} s (odometry: {:.1} m); position drift {:.2} m = {:.1} % of the \
          distance at the end, at most {:.2} m = {:.1} % along the way; yaw {:+.1}° of {:+.1}°, \
          {:.2}°/min (targets: {MAX_DRIFT_PERCENT} % and {MAX_YAW_DRIFT_DEG_PER_MIN}°/min). The \
-         plant's true yaw rate sampled once a tick sums to {:+.1}°.\n",
+         plant's true yaw rate sampled once a tick (not averaged over it) sums to {:+.1}°.\n",
         walk.distance_m,
         walk.duration_s,
         walk.estimated_distance_m,

@@ -50,18 +50,16 @@ pub fn run(
     for (index, spec) in specs.iter().enumerate() {
         let result = execute(config, spec)?;
         simulated_s += spec.settle_s + spec.measure_s;
+        let setpoints = if spec.velocity.is_some() {
+            String::new()
+        } else {
+            format!(" amp {:>4.1} turn {:>4.1}", spec.amplitude, spec.turn)
+        };
         eprintln!(
-            "[{:>3}/{}] {:<10} {:<16} {:>4.1} Hz amp {:>4.1} turn {:>4.1}: {:>6.3} m/s, yaw {:>6.3} rad/s{}",
+            "[{:>3}/{}] {:<40}{setpoints}: {:>6.3} m/s, yaw {:>6.3} rad/s{}",
             index + 1,
             specs.len(),
-            format!("{:?}", spec.kind).to_lowercase(),
-            match result.to_gait {
-                Some(to) => format!("{}>{}", result.gait, to),
-                None => result.gait.to_owned(),
-            },
-            spec.frequency_hz,
-            spec.amplitude,
-            spec.turn,
+            spec.label(),
             result.metrics.forward_speed_m_s,
             result.metrics.yaw_rate_rad_s,
             if result.metrics.fell { "  FELL" } else { "" }
