@@ -67,8 +67,8 @@ fn a_far_oversized_put_leaves_memory_flat_and_the_robot_working() {
 /// robot's own state is bounded (see the robot crate's `operator_tokens` test), and zenoh keeps
 /// a key-expression entry per distinct key a peer declared until that peer's session closes
 /// (zenoh 1.10 never withdraws them; see the README's Security section). So repeated rounds
-/// from new sessions reuse that memory: after a first round that grows zenoh's pools to their
-/// working size, RSS after the fourth round is within allocator noise of where the second left
+/// from new sessions reuse that memory: once the first rounds have grown zenoh's pools to their
+/// working size, RSS after the sixth round is within allocator noise of where the fourth left
 /// it, well below what keeping the mappings would cost.
 #[test]
 fn churning_operator_tokens_leave_memory_flat() {
@@ -94,20 +94,18 @@ fn churning_operator_tokens_leave_memory_flat() {
         std::thread::sleep(Duration::from_millis(500));
         settled_rss(&robot, &observer)
     };
-    let warm_up = round(0);
-    let first = round(4000);
-    let second = round(8000);
-    let third = round(12000);
-    eprintln!(
-        "robot RSS after four rounds of 4000 operator tokens: {warm_up:.1} (warm-up), \
-         {first:.1}, {second:.1}, {third:.1} MB"
-    );
+    // The pools settle over a few rounds, in jumps (measured on a shared 2-core machine: 45.7,
+    // 46.5, 48.1, 52.0, 52.3, 52.7 MB; an earlier run grew 3.4 and 2.2 MB over rounds 1 to 3),
+    // so the bar looks at the last two of six rounds.
+    let rss_mb: Vec<f64> = (0..6).map(|k| round(4000 * k)).collect();
+    eprintln!("robot RSS after each round of 4000 operator tokens: {rss_mb:.1?} MB");
+    let (earlier, last) = (rss_mb[3], rss_mb[5]);
     // Kept rather than reused, the mappings of the last two rounds would be about 8000 x 1.3 KB
     // = 10 MB; allocator noise between rounds is a few MB, so half of that separates the two.
     assert!(
-        third - first < 5.0,
-        "the robot kept growing: {first:.1} → {second:.1} → {third:.1} MB (kept, the last two \
-         rounds' key mappings would add about 10 MB)"
+        last - earlier < 5.0,
+        "the robot kept growing: {rss_mb:.1?} MB (kept, the last two rounds' key mappings \
+         would add about 10 MB)"
     );
     assert_still_obeys(&robot, &observer);
 }
