@@ -108,13 +108,15 @@ impl MpuModel {
         true
     }
 
-    /// The low-pass output now (accel, gyro); before any [`MpuModel::sense`] it passes
-    /// `accel_mps2` and `gyro_rad_s` as if they had been steady.
-    pub fn filtered(&mut self, accel_mps2: [f64; 3], gyro_rad_s: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-        if !self.dlpf.is_primed() {
-            self.dlpf.prime(accel_mps2, gyro_rad_s);
-        }
+    /// The low-pass output now (accel, gyro).
+    pub fn filtered(&self) -> ([f64; 3], [f64; 3]) {
         self.dlpf.output()
+    }
+
+    /// Makes the low-pass pass these values as if they had been steady (a chip that just woke
+    /// has no history).
+    pub fn prime_filter(&mut self, accel_mps2: [f64; 3], gyro_rad_s: [f64; 3]) {
+        self.dlpf.prime(accel_mps2, gyro_rad_s);
     }
 
     /// Forgets the filter's history (the body was moved by hand, not by physics).

@@ -104,10 +104,6 @@ impl MpuDlpf {
         self.primed = true;
     }
 
-    pub fn is_primed(&self) -> bool {
-        self.primed
-    }
-
     /// The filtered accelerometer and gyro signals now.
     pub fn output(&self) -> ([f64; 3], [f64; 3]) {
         (self.accel.output, self.gyro.output)

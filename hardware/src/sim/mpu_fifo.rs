@@ -2,8 +2,8 @@
 //! in register order at the sample rate, a full FIFO drops its oldest bytes (so a reader that
 //! let it overflow loses the frame boundaries), and reading an empty FIFO repeats the last byte.
 
-/// FIFO size in bytes (register map rev. 4.2, section 4.17).
-pub const FIFO_CAPACITY: usize = 1024;
+/// FIFO size in bytes (register map rev. 4.2, section 4.17): the driver's own figure.
+pub use crate::drivers::mpu9150::FIFO_CAPACITY_BYTES as FIFO_CAPACITY;
 
 /// A fixed ring buffer, so sampling never allocates.
 #[derive(Clone, Debug)]

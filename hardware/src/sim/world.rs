@@ -138,7 +138,8 @@ impl SimWorld {
         }
         let (accel, gyro) = self.true_imu_signals();
         if self.mpu.sense(dt_s, accel, gyro) {
-            self.record_imu_sample(true);
+            let (accel, gyro) = self.noisy_imu_sample();
+            self.mpu.record_sample(accel, gyro, self.imu.temperature_c);
         }
         for index in 0..2 {
             let inputs = core::array::from_fn(|input| self.switch_voltage(4 * index + input));
@@ -166,23 +167,22 @@ impl SimWorld {
     /// Latches the first sample of a chip that just woke (the data registers only), so a read
     /// straight after init sees the body rather than zeros.
     pub(crate) fn latch_first_imu_sample(&mut self) {
-        self.record_imu_sample(false);
+        let (accel_true, gyro_true) = self.true_imu_signals();
+        self.mpu.prime_filter(accel_true, gyro_true);
+        let (accel, gyro) = self.noisy_imu_sample();
+        self.mpu.set_sample(accel, gyro, self.imu.temperature_c);
     }
 
-    /// Takes a sample of the MPU's filter output with white noise added (the configured noise
-    /// is that of a reported sample), into the data registers and, if `into_fifo`, the FIFO.
-    fn record_imu_sample(&mut self, into_fifo: bool) {
-        let (accel_true, gyro_true) = self.true_imu_signals();
-        let (accel_filtered, gyro_filtered) = self.mpu.filtered(accel_true, gyro_true);
+    /// The MPU's filter output with white noise added (the configured noise is that of a
+    /// reported sample).
+    fn noisy_imu_sample(&mut self) -> ([f64; 3], [f64; 3]) {
+        let (accel_filtered, gyro_filtered) = self.mpu.filtered();
         let accel_noise = self.rng.gaussian3(self.imu.accel_noise_mps2);
         let gyro_noise = self.rng.gaussian3(self.imu.gyro_noise_rad_s);
-        let accel = core::array::from_fn(|i| accel_filtered[i] + accel_noise[i]);
-        let gyro = core::array::from_fn(|i| gyro_filtered[i] + gyro_noise[i]);
-        if into_fifo {
-            self.mpu.record_sample(accel, gyro, self.imu.temperature_c);
-        } else {
-            self.mpu.set_sample(accel, gyro, self.imu.temperature_c);
-        }
+        (
+            core::array::from_fn(|i| accel_filtered[i] + accel_noise[i]),
+            core::array::from_fn(|i| gyro_filtered[i] + gyro_noise[i]),
+        )
     }
 
     /// The field in the AK8975's axes (the body's y, x, -z), with noise.
