@@ -31,6 +31,13 @@
 //! integral is held within the bound, so it cannot wind up past c_max). An invalid or
 //! non-finite IMU reading asks for no correction and holds the integral. Reach, joint box and
 //! servo speed are applied after the filter, so they keep the last word.
+//!
+//! The rate term loops back the same way: tilt_{n+1} = −k_p tilt_n − (k_d/dt)(tilt_n − tilt_{n−1})
+//! on a trunk that follows the legs, stable only for k_p + 2 k_d/dt < 1. A trotting trunk
+//! follows its two stance legs only in part, and k_d = 3 ticks damps it; but a walk starts from
+//! four planted feet, where that k_d oscillated and spun the robot in place. So the correction
+//! ramps in over `ramp_s` after each start (the time is in the memory), and the rates can be
+//! low-passed (`rate_filter_s`, a first-order filter whose state is in the memory too).
 
 use super::config::AttitudeConfig;
 use super::geometry::{FootPosition, LEG_COUNT};
@@ -45,6 +52,12 @@ pub struct AttitudeGains {
     pub drop_gain: [f64; 2],
     /// k_d: correction per m/s of hip drop rate, roll and pitch, s.
     pub rate_gain_s: [f64; 2],
+    /// τ of the first-order low-pass the rates pass through before k_d acts on them, s
+    /// (0: the raw rates).
+    pub rate_filter_s: f64,
+    /// How long the correction takes to ramp from nothing to its full size after a walk
+    /// starts, s (0: at once).
+    pub ramp_s: f64,
     /// k_i: correction per metre-second of integrated hip drop, roll and pitch, 1/s.
     pub integral_gain_per_s: [f64; 2],
     /// c_max: the largest leg-length change the law may ask for, m.
@@ -69,10 +82,14 @@ pub struct AttitudeSample {
     pub valid: bool,
 }
 
-/// The law's memory: ∫ sin(roll) dt and ∫ sin(pitch) dt, s. Kept in the controller's state.
+/// The law's memory, kept in the controller's state: ∫ sin(roll) dt and ∫ sin(pitch) dt (s),
+/// the low-passed roll and pitch rates the rate term acts on (rad/s), and how long the law has
+/// run since the walk started (s, for the ramp).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AttitudeMemory {
     pub tilt_integral_s: [f64; 2],
+    pub filtered_rate_rad_s: [f64; 2],
+    pub engaged_s: f64,
 }
 
 /// One tick of the law.
@@ -94,6 +111,8 @@ impl AttitudeGains {
             enabled: c.enabled,
             drop_gain: [c.roll_gain, c.pitch_gain],
             rate_gain_s: [c.roll_rate_gain_s, c.pitch_rate_gain_s],
+            rate_filter_s: c.rate_filter_s,
+            ramp_s: c.ramp_s,
             integral_gain_per_s: [c.roll_integral_gain_per_s, c.pitch_integral_gain_per_s],
             max_correction_m: c.max_correction_m,
             foot_filter_gain_per_s: params.foot_filter_gain_per_s,
@@ -121,15 +140,26 @@ impl AttitudeGains {
         })
     }
 
-    /// The correction per leg (m, positive extends) for this sample and integral, clamped.
+    /// The correction per leg (m, positive extends) for this sample's attitude and the memory's
+    /// integral and filtered rates, clamped.
     pub fn correction_m(&self, s: &AttitudeSample, memory: &AttitudeMemory) -> [f64; LEG_COUNT] {
         let [kp_roll, kp_pitch] = self.drop_gain;
         let [kd_roll, kd_pitch] = self.rate_gain_s;
         let [ki_roll, ki_pitch] = self.integral_gain_per_s;
         let [int_roll, int_pitch] = memory.tilt_integral_s;
         let c_max = self.max_correction_m;
+        let ramp = if self.ramp_s > 0.0 {
+            (memory.engaged_s / self.ramp_s).min(1.0)
+        } else {
+            1.0
+        };
         let levers = self.levers_m();
-        let drops = self.hip_drop(s);
+        let [roll_rate_rad_s, pitch_rate_rad_s] = memory.filtered_rate_rad_s;
+        let drops = self.hip_drop(&AttitudeSample {
+            roll_rate_rad_s,
+            pitch_rate_rad_s,
+            ..*s
+        });
         std::array::from_fn(|leg| {
             let [roll, pitch, roll_rate, pitch_rate] = drops[leg];
             let [lateral, longitudinal] = levers[leg];
@@ -139,16 +169,28 @@ impl AttitudeGains {
                 + kd_pitch * pitch_rate
                 + ki_roll * lateral * int_roll
                 + ki_pitch * longitudinal * int_pitch;
-            c.clamp(-c_max, c_max)
+            (ramp * c).clamp(-c_max, c_max)
         })
     }
 
-    /// The integral after `dt_s` more of this sample, each axis held where its term alone would
-    /// ask for more than c_max at the farthest hip (no wind-up).
+    /// The memory after `dt_s` more of this sample: the rates one filter step on, and the
+    /// integral, each axis held where its term alone would ask for more than c_max at the
+    /// farthest hip (no wind-up).
     fn integrate(&self, s: &AttitudeSample, memory: &AttitudeMemory, dt_s: f64) -> AttitudeMemory {
         let sines = [libm::sin(s.roll_rad), libm::sin(s.pitch_rad)];
         let arms = [0.5 * self.hip_spacing_m[1], 0.5 * self.hip_spacing_m[0]];
+        let rates = [s.roll_rate_rad_s, s.pitch_rate_rad_s];
+        let follow = if self.rate_filter_s > 0.0 {
+            1.0 - libm::exp(-dt_s / self.rate_filter_s)
+        } else {
+            1.0
+        };
         AttitudeMemory {
+            engaged_s: (memory.engaged_s + dt_s).min(self.ramp_s.max(0.0)),
+            filtered_rate_rad_s: std::array::from_fn(|axis| {
+                let last = memory.filtered_rate_rad_s[axis];
+                last + follow * (rates[axis] - last)
+            }),
             tilt_integral_s: std::array::from_fn(|axis| {
                 let k = self.integral_gain_per_s[axis] * arms[axis];
                 if k <= 0.0 {

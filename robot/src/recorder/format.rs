@@ -17,7 +17,9 @@ use std::sync::OnceLock;
 
 pub const MAGIC: &[u8; 8] = b"STOCHREC";
 /// 2: the keyframe carries the odometry and velocity drive's state (version 1 did not).
-pub const FORMAT_VERSION: u16 = 2;
+/// 3: the attitude feedback's memory carries its filtered rates and ramp time, and its
+/// configuration the rate filter and the ramp.
+pub const FORMAT_VERSION: u16 = 3;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";
 /// The Zenoh encoding of a recording's bytes.

@@ -18,6 +18,8 @@ fn gains() -> AttitudeGains {
         enabled: true,
         drop_gain: [0.5, 0.4],
         rate_gain_s: [0.05, 0.02],
+        rate_filter_s: 0.0,
+        ramp_s: 0.0,
         integral_gain_per_s: [0.0, 0.0],
         max_correction_m: 0.03,
         foot_filter_gain_per_s: 10.0,
@@ -134,6 +136,97 @@ fn the_rate_term_damps_the_motion_it_sees() {
 }
 
 #[test]
+fn the_rate_term_acts_on_the_low_passed_rate() {
+    let g = AttitudeGains {
+        drop_gain: [0.0, 0.0],
+        rate_filter_s: 0.04,
+        ..gains()
+    };
+    let rolling_left_up = AttitudeSample {
+        roll_rate_rad_s: 0.5,
+        valid: true,
+        ..AttitudeSample::default()
+    };
+    let mut memory = AttitudeMemory::default();
+    let follow = 1.0 - (-DT_S / 0.04f64).exp();
+    for tick in 1..=5 {
+        let step = g.step(&rolling_left_up, &NONE, &memory, DT_S);
+        memory = step.memory;
+        // A first-order low-pass from rest: 0.5 (1 − (1 − follow)^n) after n ticks.
+        let filtered = 0.5 * (1.0 - (1.0 - follow).powi(tick));
+        assert!(
+            close(memory.filtered_rate_rad_s[0], filtered),
+            "tick {tick}"
+        );
+        assert!(
+            close(step.correction_m[FR], 0.05 * 0.12 * filtered),
+            "tick {tick}"
+        );
+    }
+}
+
+/// Why the rate term needs care, on the simplest plant: four feet planted and a trunk whose roll
+/// follows the legs within the tick (a leg-length difference between the sides of 2c tilts it
+/// by 2c/W). There tilt_{n+1} = −k_p tilt_n − (k_d/dt)(tilt_n − tilt_{n−1}), stable only for
+/// k_p + 2 k_d/dt < 1: with k_p 0.5, k_d under dt/4 = 5 ms. Three ticks' worth oscillates
+/// every other tick up to the correction's bound; 3 ms settles.
+#[test]
+fn on_a_trunk_that_follows_the_legs_a_raw_rate_gain_past_a_quarter_tick_oscillates() {
+    let late_peak_rad = |rate_gain_s: f64| {
+        let g = AttitudeGains {
+            drop_gain: [0.5, 0.0],
+            rate_gain_s: [rate_gain_s, 0.0],
+            ..gains()
+        };
+        let (mut roll_rad, mut rate_rad_s) = (0.02, 0.0);
+        let mut memory = AttitudeMemory::default();
+        let mut peak: f64 = 0.0;
+        for tick in 0..400 {
+            let s = AttitudeSample {
+                roll_rad,
+                roll_rate_rad_s: rate_rad_s,
+                valid: true,
+                ..AttitudeSample::default()
+            };
+            let step = g.step(&s, &NONE, &memory, DT_S);
+            memory = step.memory;
+            // The right legs extend by c and the left shorten by c: the right side rises.
+            let next = -(step.correction_m[FR] - step.correction_m[FL]) / 0.24;
+            rate_rad_s = (next - roll_rad) / DT_S;
+            roll_rad = next;
+            if tick >= 350 {
+                peak = peak.max(roll_rad.abs());
+            }
+        }
+        peak
+    };
+    // The bound: 2 · 3 cm over 0.24 m.
+    assert!(late_peak_rad(0.06) > 0.2, "{}", late_peak_rad(0.06));
+    assert!(late_peak_rad(0.003) < 1e-9, "{}", late_peak_rad(0.003));
+}
+
+#[test]
+fn after_a_walk_starts_the_correction_ramps_in() {
+    let g = AttitudeGains {
+        ramp_s: 0.1,
+        ..gains()
+    };
+    let tilted = sample(0.1, 0.0);
+    let full = gains().correction_m(&tilted, &AttitudeMemory::default());
+    let mut memory = AttitudeMemory::default();
+    for tick in 1..=8 {
+        let step = g.step(&tilted, &NONE, &memory, DT_S);
+        memory = step.memory;
+        // The ramp counts this tick: min(n dt / ramp, 1) of the full correction.
+        let share = (tick as f64 * DT_S / 0.1).min(1.0);
+        for (asked, full) in step.correction_m.iter().zip(full) {
+            assert!(close(*asked, share * full), "tick {tick}");
+        }
+    }
+    assert!(close(memory.engaged_s, 0.1), "{memory:?}");
+}
+
+#[test]
 fn the_integral_grows_with_a_steady_tilt_and_stops_at_the_bound() {
     let g = AttitudeGains {
         drop_gain: [0.0, 0.0],
@@ -174,6 +267,8 @@ fn disabled_invalid_or_not_finite_gives_no_delta() {
     let tilted = sample(0.2, 0.1);
     let memory = AttitudeMemory {
         tilt_integral_s: [0.01, 0.02],
+        filtered_rate_rad_s: [0.3, -0.1],
+        engaged_s: 0.5,
     };
     let offset = [FootPosition::new(0.0, -0.004); LEG_COUNT];
     let off = AttitudeGains {
@@ -269,19 +364,34 @@ fn on_a_side_slope_the_loop_extends_the_low_side_and_telemetry_carries_the_corre
         let mut sim = SimRun::new(&config).expect("the physics robot starts");
         assert!(sim.start_walking(), "walk mode reached");
         let (mut roll_sum, mut n, mut last) = (0.0, 0, None);
+        // The correction's mean over the last second: each tick's also carries the pitch and
+        // rate terms of the trot's rocking, which swing it by a centimetre either way.
+        let mut late_correction_m = [0.0; LEG_COUNT];
         assert!(sim.run_for(3.0, |s| {
             roll_sum += s.truth.roll_rad.abs();
             n += 1;
+            if n > 100 {
+                for (sum, c) in late_correction_m
+                    .iter_mut()
+                    .zip(s.record.cpg.attitude_correction_m)
+                {
+                    *sum += c / 50.0;
+                }
+            }
             last = Some(s.record.cpg);
         }));
-        (roll_sum / n as f64, last.expect("ticks ran"))
+        (
+            roll_sum / n as f64,
+            last.expect("ticks ran"),
+            late_correction_m,
+        )
     };
-    let (open_roll, open_cpg) = mean_abs_roll(false);
-    let (closed_roll, cpg) = mean_abs_roll(true);
+    let (open_roll, open_cpg, _) = mean_abs_roll(false);
+    let (closed_roll, cpg, mean_c) = mean_abs_roll(true);
     assert_eq!(open_cpg.attitude_correction_m, [0.0; LEG_COUNT]);
+    assert!(mean_c[FR] > 0.005 && mean_c[HR] > 0.005, "{mean_c:?}");
+    assert!(mean_c[FL] < -0.005 && mean_c[HL] < -0.005, "{mean_c:?}");
     let c = cpg.attitude_correction_m;
-    assert!(c[FR] > 0.005 && c[HR] > 0.005, "{c:?}");
-    assert!(c[FL] < -0.005 && c[HL] < -0.005, "{c:?}");
     let max_m = config.control.attitude.max_correction_m;
     for leg in 0..LEG_COUNT {
         assert!(c[leg].abs() <= max_m, "{c:?}");

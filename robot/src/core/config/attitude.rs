@@ -20,6 +20,15 @@ pub struct AttitudeConfig {
     pub roll_rate_gain_s: f64,
     /// k_d for pitch (gyro y), s.
     pub pitch_rate_gain_s: f64,
+    /// Time constant of the first-order low-pass on the rates before k_d, s (0: none). The
+    /// correction acts within one tick and the trunk answers it within that tick, so an
+    /// unfiltered rate term is a loop at the tick rate: above a k_d of about one tick it
+    /// oscillates every other tick (SIMULATION.md, section Attitude feedback).
+    pub rate_filter_s: f64,
+    /// The correction grows from nothing to its full size over this long after each walk
+    /// starts, s (0: at once). A walk starts from four planted feet with the stride ramping in,
+    /// the stiffest the loop through the trunk ever is.
+    pub ramp_s: f64,
     /// k_i for roll: correction per metre-second of integrated hip drop, 1/s. It takes the
     /// slope's steady tilt out; the time constant of that is about 1/k_i.
     pub roll_integral_gain_per_s: f64,
@@ -37,8 +46,10 @@ impl Default for AttitudeConfig {
             pitch_gain: 0.5,
             roll_rate_gain_s: 0.06,
             pitch_rate_gain_s: 0.06,
+            rate_filter_s: 0.0,
+            ramp_s: 1.0,
             roll_integral_gain_per_s: 1.0,
-            pitch_integral_gain_per_s: 1.0,
+            pitch_integral_gain_per_s: 0.0,
             max_correction_m: 0.03,
         }
     }
@@ -50,6 +61,9 @@ impl Default for AttitudeConfig {
 const MAX_DROP_GAIN: f64 = 1.0;
 const MAX_RATE_GAIN_S: f64 = 0.1;
 const MAX_INTEGRAL_GAIN_PER_S: f64 = 50.0;
+/// A rate filter slower than this lags the trot's 4 Hz pitching by more than 80°: the rate
+/// term would no longer damp it.
+const MAX_RATE_FILTER_S: f64 = 0.25;
 
 impl AttitudeConfig {
     /// Checks every value; `prefix` is the table this section sits in (e.g. `control.attitude.`).
@@ -95,6 +109,13 @@ impl AttitudeConfig {
         ] {
             range(&key(name), value, hi, unit)?;
         }
+        range(
+            &key("rate_filter_s"),
+            self.rate_filter_s,
+            MAX_RATE_FILTER_S,
+            "s",
+        )?;
+        range(&key("ramp_s"), self.ramp_s, 10.0, "s")?;
         range(&key("max_correction_m"), self.max_correction_m, 0.06, "m")
     }
 }
