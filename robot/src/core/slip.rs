@@ -10,13 +10,17 @@ use super::config::{OdometryConfig, MAX_SLIP_POINTS};
 use super::velocity_map::interpolate_clamped;
 use stoch_protocol::Gait;
 
-/// One gait's table: frequency, and the forward and backward scales at it.
+/// One gait's table: frequency, and the forward and backward scales at it; |turn|, and the
+/// factor turning multiplies those by (`turn_len` 0: none).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Table {
     frequency_hz: [f64; MAX_SLIP_POINTS],
     forward: [f64; MAX_SLIP_POINTS],
     backward: [f64; MAX_SLIP_POINTS],
     len: usize,
+    turn: [f64; MAX_SLIP_POINTS],
+    turn_scale: [f64; MAX_SLIP_POINTS],
+    turn_len: usize,
 }
 
 /// Every gait's slip table; a gait without one has scale 1.
@@ -45,7 +49,20 @@ impl SlipScale {
                 forward: [0.0; MAX_SLIP_POINTS],
                 backward: [0.0; MAX_SLIP_POINTS],
                 len: 0,
+                turn: [0.0; MAX_SLIP_POINTS],
+                turn_scale: [0.0; MAX_SLIP_POINTS],
+                turn_len: 0,
             };
+            for (turn, k) in table
+                .turn
+                .iter()
+                .zip(&table.turn_scale)
+                .take(MAX_SLIP_POINTS)
+            {
+                t.turn[t.turn_len] = *turn;
+                t.turn_scale[t.turn_len] = *k;
+                t.turn_len += 1;
+            }
             let rows = table
                 .frequency_hz
                 .iter()
@@ -68,8 +85,9 @@ impl SlipScale {
     /// What the no-slip leg velocity is multiplied by while walking `gait` at these setpoints:
     /// linear in frequency between the table's points (the end values outside them, and the
     /// first for a non-finite frequency), the forward column for a positive amplitude, the
-    /// backward one for a negative.
-    pub fn scale(&self, gait: Gait, frequency_hz: f64, amplitude: f64) -> f64 {
+    /// backward one for a negative; times the turn column's factor, linear in |turn| (1 without
+    /// a turn column, and for a non-finite turn).
+    pub fn scale(&self, gait: Gait, frequency_hz: f64, amplitude: f64, turn: f64) -> f64 {
         let Some(table) = &self.tables[gait.index()] else {
             return 1.0;
         };
@@ -79,6 +97,13 @@ impl SlipScale {
             &table.forward
         };
         let n = table.len;
-        interpolate_clamped(&table.frequency_hz[..n], &column[..n], frequency_hz)
+        let straight = interpolate_clamped(&table.frequency_hz[..n], &column[..n], frequency_hz);
+        let m = table.turn_len;
+        let turning = if m == 0 || !turn.is_finite() {
+            1.0
+        } else {
+            interpolate_clamped(&table.turn[..m], &table.turn_scale[..m], turn.abs())
+        };
+        straight * turning
     }
 }

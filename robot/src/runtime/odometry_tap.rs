@@ -53,7 +53,7 @@ impl ControlLoop {
         self.controller
             .params()
             .slip
-            .scale(s.gait, s.frequency_hz, s.amplitude)
+            .scale(s.gait, s.frequency_hz, s.amplitude, s.turn)
     }
 
     /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,

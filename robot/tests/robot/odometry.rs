@@ -354,7 +354,7 @@ fn the_slip_scale_multiplies_the_leg_velocity_and_the_distance() {
 }
 
 #[test]
-fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign() {
+fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign_and_in_turn() {
     use stoch_robot::core::config::{OdometryConfig, SlipScaleConfig};
     use stoch_robot::core::slip::SlipScale;
     let config = OdometryConfig {
@@ -365,6 +365,8 @@ fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign() {
                 frequency_hz: vec![1.0, 2.0],
                 forward_scale: vec![0.8, 0.6],
                 backward_scale: vec![1.0, 0.9],
+                turn: vec![0.0, 0.5, 1.0],
+                turn_scale: vec![1.0, 0.8, 0.9],
             },
         )]
         .into(),
@@ -372,22 +374,38 @@ fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign() {
     config.validate("control.odometry.").expect("a valid table");
     let slip = SlipScale::new(&config);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0), 0.7));
-    assert!(close(slip.scale(Gait::Trot, 1.5, 0.5), 0.7));
-    assert!(close(slip.scale(Gait::Trot, 1.5, -1.0), 0.95));
+    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, 0.0), 0.7));
+    assert!(close(slip.scale(Gait::Trot, 1.5, 0.5, 0.0), 0.7));
+    assert!(close(slip.scale(Gait::Trot, 1.5, -1.0, 0.0), 0.95));
     assert!(
-        close(slip.scale(Gait::Trot, 0.5, 1.0), 0.8),
+        close(slip.scale(Gait::Trot, 0.5, 1.0, 0.0), 0.8),
         "end value below"
     );
     assert!(
-        close(slip.scale(Gait::Trot, 3.0, -1.0), 0.9),
+        close(slip.scale(Gait::Trot, 3.0, -1.0, 0.0), 0.9),
         "end value above"
     );
-    assert!(close(slip.scale(Gait::Trot, f64::NAN, 1.0), 0.8));
+    assert!(close(slip.scale(Gait::Trot, f64::NAN, 1.0, 0.0), 0.8));
     assert!(
-        close(slip.scale(Gait::Bound, 2.0, 1.0), 1.0),
+        close(slip.scale(Gait::Bound, 2.0, 1.0, 0.5), 1.0),
         "no table: no correction"
     );
+    // Turning multiplies the frequency's scale, linear in |turn|, either way.
+    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, 0.25), 0.7 * 0.9));
+    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, -0.25), 0.7 * 0.9));
+    assert!(close(slip.scale(Gait::Trot, 1.5, -1.0, 0.75), 0.95 * 0.85));
+    assert!(close(slip.scale(Gait::Trot, 2.0, 1.0, f64::NAN), 0.6));
+    // Without a turn column, turning changes nothing.
+    let mut straight_only = config.clone();
+    for table in straight_only.slip_scale.values_mut() {
+        table.turn.clear();
+        table.turn_scale.clear();
+    }
+    straight_only
+        .validate("control.odometry.")
+        .expect("valid without a turn column");
+    let slip = SlipScale::new(&straight_only);
+    assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, 0.75), 0.7));
 }
 
 #[test]
@@ -426,5 +444,12 @@ fn a_bad_slip_table_is_refused_with_its_key() {
             t.backward_scale.clear();
         },
         &format!("{key}frequency_hz"),
+    );
+    bad(|t| t.turn_scale.push(1.0), &format!("{key}turn_scale"));
+    bad(|t| t.turn[1] = 1.5, &format!("{key}turn"));
+    bad(|t| t.turn.swap(0, 1), &format!("{key}turn"));
+    bad(
+        |t| t.turn_scale[0] = f64::INFINITY,
+        &format!("{key}turn_scale"),
     );
 }

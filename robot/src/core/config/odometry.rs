@@ -26,6 +26,14 @@ pub struct SlipScaleConfig {
     pub forward_scale: Vec<f64>,
     /// The same at amplitude −1.
     pub backward_scale: Vec<f64>,
+    /// Turn setpoints |turn|, strictly increasing from 0 to 1; with `turn_scale`, what turning
+    /// multiplies the frequency's scale by (the outer feet skid in a turn). Empty: no turn
+    /// correction.
+    #[serde(default)]
+    pub turn: Vec<f64>,
+    /// True over estimated distance at each |turn|, relative to the same frequency straight.
+    #[serde(default)]
+    pub turn_scale: Vec<f64>,
 }
 
 /// The odometry's configuration.
@@ -43,6 +51,8 @@ pub fn default_trot_slip_scale() -> SlipScaleConfig {
         frequency_hz: vec![1.0, 1.5, 2.0, 2.5, 3.0],
         forward_scale: vec![0.833, 0.681, 0.655, 0.912, 0.849],
         backward_scale: vec![0.977, 0.805, 0.767, 0.750, 0.814],
+        turn: vec![0.0, 0.25, 0.5, 0.75, 0.9, 1.0],
+        turn_scale: vec![1.0, 0.957, 0.815, 0.716, 0.736, 0.852],
     }
 }
 
@@ -92,6 +102,41 @@ impl SlipScaleConfig {
             for scale in column {
                 super::validate::in_range(&field(name), *scale, 0.2, 2.0, "(dimensionless)")?;
             }
+        }
+        self.validate_turn(key)
+    }
+
+    /// The turn column: none at all, or 1 to MAX_SLIP_POINTS increasing |turn| points in [0, 1]
+    /// with a scale for each.
+    fn validate_turn(&self, key: &str) -> Check {
+        let field = |name: &str| format!("{key}.{name}");
+        let count = self.turn.len();
+        if count > MAX_SLIP_POINTS {
+            return Err(ConfigError::invalid(
+                field("turn"),
+                format!("a table of {count} points"),
+                &format!("0 to {MAX_SLIP_POINTS} points"),
+            ));
+        }
+        if self.turn_scale.len() != count {
+            return Err(ConfigError::invalid(
+                field("turn_scale"),
+                format!("a table of {} points", self.turn_scale.len()),
+                &format!("as many points as turn ({count})"),
+            ));
+        }
+        for t in &self.turn {
+            super::validate::in_range(&field("turn"), *t, 0.0, 1.0, "(|turn|)")?;
+        }
+        if !self.turn.windows(2).all(|w| w[1] > w[0]) {
+            return Err(ConfigError::invalid(
+                field("turn"),
+                format!("{:?}", self.turn),
+                "strictly increasing |turn| values",
+            ));
+        }
+        for scale in &self.turn_scale {
+            super::validate::in_range(&field("turn_scale"), *scale, 0.2, 2.0, "(dimensionless)")?;
         }
         Ok(())
     }
