@@ -10,17 +10,43 @@ use super::config::{OdometryConfig, MAX_SLIP_POINTS};
 use super::velocity_map::interpolate_clamped;
 use stoch_protocol::Gait;
 
-/// One gait's table: frequency, and the forward and backward scales at it; |turn|, and the
-/// factor turning multiplies those by (`turn_len` 0: none).
+/// Up to [`MAX_SLIP_POINTS`] points of a scale over one setpoint, linear between them, the end
+/// values outside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Curve {
+    x: [f64; MAX_SLIP_POINTS],
+    y: [f64; MAX_SLIP_POINTS],
+    len: usize,
+}
+
+impl Curve {
+    /// The first [`MAX_SLIP_POINTS`] pairs of `x` and `y`.
+    fn new(x: &[f64], y: &[f64]) -> Self {
+        let mut curve = Curve {
+            x: [0.0; MAX_SLIP_POINTS],
+            y: [0.0; MAX_SLIP_POINTS],
+            len: 0,
+        };
+        for (x, y) in x.iter().zip(y).take(MAX_SLIP_POINTS) {
+            curve.x[curve.len] = *x;
+            curve.y[curve.len] = *y;
+            curve.len += 1;
+        }
+        curve
+    }
+
+    fn at(&self, at: f64) -> f64 {
+        interpolate_clamped(&self.x[..self.len], &self.y[..self.len], at)
+    }
+}
+
+/// One gait's table: the forward and backward scales over frequency, and the factor turning
+/// multiplies them by over |turn| (`None`: no turn column).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Table {
-    frequency_hz: [f64; MAX_SLIP_POINTS],
-    forward: [f64; MAX_SLIP_POINTS],
-    backward: [f64; MAX_SLIP_POINTS],
-    len: usize,
-    turn: [f64; MAX_SLIP_POINTS],
-    turn_scale: [f64; MAX_SLIP_POINTS],
-    turn_len: usize,
+    forward: Curve,
+    backward: Curve,
+    turn: Option<Curve>,
 }
 
 /// Every gait's slip table; a gait without one has scale 1.
@@ -44,40 +70,17 @@ impl SlipScale {
     pub fn new(config: &OdometryConfig) -> Self {
         let mut scale = SlipScale::default();
         for (gait, table) in &config.slip_scale {
-            let mut t = Table {
-                frequency_hz: [0.0; MAX_SLIP_POINTS],
-                forward: [0.0; MAX_SLIP_POINTS],
-                backward: [0.0; MAX_SLIP_POINTS],
-                len: 0,
-                turn: [0.0; MAX_SLIP_POINTS],
-                turn_scale: [0.0; MAX_SLIP_POINTS],
-                turn_len: 0,
-            };
-            for (turn, k) in table
-                .turn
-                .iter()
-                .zip(&table.turn_scale)
-                .take(MAX_SLIP_POINTS)
-            {
-                t.turn[t.turn_len] = *turn;
-                t.turn_scale[t.turn_len] = *k;
-                t.turn_len += 1;
+            let forward = Curve::new(&table.frequency_hz, &table.forward_scale);
+            let backward = Curve::new(&table.frequency_hz, &table.backward_scale);
+            if forward.len == 0 || backward.len == 0 {
+                continue;
             }
-            let rows = table
-                .frequency_hz
-                .iter()
-                .zip(&table.forward_scale)
-                .zip(&table.backward_scale)
-                .take(MAX_SLIP_POINTS);
-            for ((f, fwd), back) in rows {
-                t.frequency_hz[t.len] = *f;
-                t.forward[t.len] = *fwd;
-                t.backward[t.len] = *back;
-                t.len += 1;
-            }
-            if t.len > 0 {
-                scale.tables[gait.index()] = Some(t);
-            }
+            let turn = Some(Curve::new(&table.turn, &table.turn_scale)).filter(|c| c.len > 0);
+            scale.tables[gait.index()] = Some(Table {
+                forward,
+                backward,
+                turn,
+            });
         }
         scale
     }
@@ -96,14 +99,10 @@ impl SlipScale {
         } else {
             &table.forward
         };
-        let n = table.len;
-        let straight = interpolate_clamped(&table.frequency_hz[..n], &column[..n], frequency_hz);
-        let m = table.turn_len;
-        let turning = if m == 0 || !turn.is_finite() {
-            1.0
-        } else {
-            interpolate_clamped(&table.turn[..m], &table.turn_scale[..m], turn.abs())
+        let turning = match &table.turn {
+            Some(curve) if turn.is_finite() => curve.at(turn.abs()),
+            _ => 1.0,
         };
-        straight * turning
+        column.at(frequency_hz) * turning
     }
 }

@@ -64,6 +64,8 @@ const MAX_INTEGRAL_GAIN_PER_S: f64 = 50.0;
 /// A rate filter slower than this lags the trot's 4 Hz pitching by more than 80°: the rate
 /// term would no longer damp it.
 const MAX_RATE_FILTER_S: f64 = 0.25;
+/// A ramp longer than this would leave a short walk without the feedback at all.
+const MAX_RAMP_S: f64 = 10.0;
 
 impl AttitudeConfig {
     /// Checks every value; `prefix` is the table this section sits in (e.g. `control.attitude.`).
@@ -115,7 +117,7 @@ impl AttitudeConfig {
             MAX_RATE_FILTER_S,
             "s",
         )?;
-        range(&key("ramp_s"), self.ramp_s, 10.0, "s")?;
+        range(&key("ramp_s"), self.ramp_s, MAX_RAMP_S, "s")?;
         range(&key("max_correction_m"), self.max_correction_m, 0.06, "m")
     }
 }

@@ -68,75 +68,79 @@ type Check = Result<(), ConfigError>;
 
 impl SlipScaleConfig {
     pub fn validate(&self, key: &str) -> Check {
-        let field = |name: &str| format!("{key}.{name}");
-        let count = self.frequency_hz.len();
-        if !(1..=MAX_SLIP_POINTS).contains(&count) {
-            return Err(ConfigError::invalid(
-                field("frequency_hz"),
-                format!("a table of {count} points"),
-                &format!("1 to {MAX_SLIP_POINTS} points"),
-            ));
-        }
         let (f_lo, f_hi) = (*FREQUENCY_HZ.start(), *FREQUENCY_HZ.end());
-        for f in &self.frequency_hz {
-            super::validate::in_range(&field("frequency_hz"), *f, f_lo.max(0.1), f_hi, "Hz")?;
-        }
-        if !self.frequency_hz.windows(2).all(|w| w[1] > w[0]) {
+        let frequencies = Axis {
+            name: "frequency_hz",
+            values: &self.frequency_hz,
+            fewest: 1,
+            range: (f_lo.max(0.1), f_hi),
+            unit: "Hz",
+            what: "frequencies",
+        };
+        frequencies.check(key)?;
+        frequencies.check_column(key, "forward_scale", &self.forward_scale)?;
+        frequencies.check_column(key, "backward_scale", &self.backward_scale)?;
+        // The turn column is optional: none at all, or points in [0, 1] with a scale for each.
+        let turns = Axis {
+            name: "turn",
+            values: &self.turn,
+            fewest: 0,
+            range: (0.0, 1.0),
+            unit: "(|turn|)",
+            what: "|turn| values",
+        };
+        turns.check(key)?;
+        turns.check_column(key, "turn_scale", &self.turn_scale)
+    }
+}
+
+/// One table axis as configured: its points must number `fewest` to [`MAX_SLIP_POINTS`], lie in
+/// `range` and strictly increase; each column over it has a scale in [0.2, 2] per point.
+struct Axis<'a> {
+    name: &'static str,
+    values: &'a [f64],
+    fewest: usize,
+    range: (f64, f64),
+    unit: &'static str,
+    what: &'static str,
+}
+
+impl Axis<'_> {
+    fn check(&self, key: &str) -> Check {
+        let field = format!("{key}.{}", self.name);
+        let count = self.values.len();
+        if !(self.fewest..=MAX_SLIP_POINTS).contains(&count) {
             return Err(ConfigError::invalid(
-                field("frequency_hz"),
-                format!("{:?}", self.frequency_hz),
-                "strictly increasing frequencies",
+                field,
+                format!("a table of {count} points"),
+                &format!("{} to {MAX_SLIP_POINTS} points", self.fewest),
             ));
         }
-        for (name, column) in [
-            ("forward_scale", &self.forward_scale),
-            ("backward_scale", &self.backward_scale),
-        ] {
-            if column.len() != count {
-                return Err(ConfigError::invalid(
-                    field(name),
-                    format!("a table of {} points", column.len()),
-                    &format!("as many points as frequency_hz ({count})"),
-                ));
-            }
-            for scale in column {
-                super::validate::in_range(&field(name), *scale, 0.2, 2.0, "(dimensionless)")?;
-            }
+        for v in self.values {
+            super::validate::in_range(&field, *v, self.range.0, self.range.1, self.unit)?;
         }
-        self.validate_turn(key)
+        if !self.values.windows(2).all(|w| w[1] > w[0]) {
+            return Err(ConfigError::invalid(
+                field,
+                format!("{:?}", self.values),
+                &format!("strictly increasing {}", self.what),
+            ));
+        }
+        Ok(())
     }
 
-    /// The turn column: none at all, or 1 to MAX_SLIP_POINTS increasing |turn| points in [0, 1]
-    /// with a scale for each.
-    fn validate_turn(&self, key: &str) -> Check {
-        let field = |name: &str| format!("{key}.{name}");
-        let count = self.turn.len();
-        if count > MAX_SLIP_POINTS {
+    fn check_column(&self, key: &str, name: &str, column: &[f64]) -> Check {
+        let field = format!("{key}.{name}");
+        let count = self.values.len();
+        if column.len() != count {
             return Err(ConfigError::invalid(
-                field("turn"),
-                format!("a table of {count} points"),
-                &format!("0 to {MAX_SLIP_POINTS} points"),
+                field,
+                format!("a table of {} points", column.len()),
+                &format!("as many points as {} ({count})", self.name),
             ));
         }
-        if self.turn_scale.len() != count {
-            return Err(ConfigError::invalid(
-                field("turn_scale"),
-                format!("a table of {} points", self.turn_scale.len()),
-                &format!("as many points as turn ({count})"),
-            ));
-        }
-        for t in &self.turn {
-            super::validate::in_range(&field("turn"), *t, 0.0, 1.0, "(|turn|)")?;
-        }
-        if !self.turn.windows(2).all(|w| w[1] > w[0]) {
-            return Err(ConfigError::invalid(
-                field("turn"),
-                format!("{:?}", self.turn),
-                "strictly increasing |turn| values",
-            ));
-        }
-        for scale in &self.turn_scale {
-            super::validate::in_range(&field("turn_scale"), *scale, 0.2, 2.0, "(dimensionless)")?;
+        for scale in column {
+            super::validate::in_range(&field, *scale, 0.2, 2.0, "(dimensionless)")?;
         }
         Ok(())
     }
