@@ -54,6 +54,7 @@ pub struct ControllerState {
     commanded: [LegJoints; LEG_COUNT],
     feedback: [FootPosition; LEG_COUNT],
     attitude: AttitudeMemory,
+    inner_side_backward: bool,
     decays: Decays,
     out: TickOutput,
 }
@@ -72,6 +73,9 @@ pub struct Controller {
     /// The attitude feedback's integral: here so that keyframes carry it and a restart of the
     /// walk clears it with the feet's offsets.
     attitude: AttitudeMemory,
+    /// The turn law in force: the configured one, or the velocity drive's map's while it
+    /// drives (its yaw table was measured under that law).
+    inner_side_backward: bool,
     decays: Decays,
     out: TickOutput,
 }
@@ -90,6 +94,7 @@ impl Controller {
             commanded: stand,
             feedback: [FootPosition::default(); LEG_COUNT],
             attitude: AttitudeMemory::default(),
+            inner_side_backward: params.inner_side_backward,
             decays,
             out: TickOutput::default(),
             params,
@@ -100,6 +105,18 @@ impl Controller {
 
     pub fn params(&self) -> &ControlParams {
         &self.params
+    }
+
+    /// Whether a turn steps the inner side backwards (α = 1 − 2|turn|) rather than stopping it
+    /// (α = 1 − |turn|): the law in force.
+    pub fn inner_side_backward(&self) -> bool {
+        self.inner_side_backward
+    }
+
+    /// Chooses the turn law from the next tick on; the turning filter carries α smoothly across
+    /// the switch. The loop sets it every tick (the velocity drive's map's law while it drives).
+    pub fn set_inner_side_backward(&mut self, on: bool) {
+        self.inner_side_backward = on;
     }
 
     /// The last tick's output.
@@ -117,6 +134,7 @@ impl Controller {
             commanded: self.commanded,
             feedback: self.feedback,
             attitude: self.attitude,
+            inner_side_backward: self.inner_side_backward,
             decays: self.decays,
             out: self.out,
         }
@@ -131,6 +149,7 @@ impl Controller {
         self.commanded = state.commanded;
         self.feedback = state.feedback;
         self.attitude = state.attitude;
+        self.inner_side_backward = state.inner_side_backward;
         self.decays = state.decays;
         self.out = state.out;
     }
@@ -141,10 +160,7 @@ impl Controller {
         self.setpoints = sanitise(&Setpoints::default(), setpoints);
         let gait = self.params.gaits.get(self.setpoints.gait);
         self.cpg = Cpg::locked(gait.offsets_rad, TAU * self.setpoints.frequency_hz);
-        self.turn = TurnFilter::new(desired_alpha(
-            self.setpoints.turn,
-            self.params.inner_side_backward,
-        ));
+        self.turn = TurnFilter::new(desired_alpha(self.setpoints.turn, self.inner_side_backward));
         let (paths, limit) = self.leg_paths();
         let desired = positions_at(&paths, self.cpg.phases_rad());
         for (leg, foot) in desired.iter().enumerate() {
@@ -167,10 +183,7 @@ impl Controller {
         self.setpoints = sanitise(&Setpoints::default(), setpoints);
         let gait = self.params.gaits.get(self.setpoints.gait);
         self.cpg = Cpg::locked(gait.offsets_rad, 0.0);
-        self.turn = TurnFilter::new(desired_alpha(
-            self.setpoints.turn,
-            self.params.inner_side_backward,
-        ));
+        self.turn = TurnFilter::new(desired_alpha(self.setpoints.turn, self.inner_side_backward));
         self.commanded = pose.map(|joints| self.params.limits.clamp_to_box(joints).0);
         self.feet = self
             .commanded
@@ -233,7 +246,7 @@ impl Controller {
             &self.decays.cpg,
         );
         self.turn.step(
-            desired_alpha(self.setpoints.turn, self.params.inner_side_backward),
+            desired_alpha(self.setpoints.turn, self.inner_side_backward),
             self.decays.turn,
         );
         let (paths, limit) = self.leg_paths();

@@ -88,9 +88,10 @@ impl SlipScale {
     /// What the no-slip leg velocity is multiplied by while walking `gait` at these setpoints:
     /// linear in frequency between the table's points (the end values outside them, and the
     /// first for a non-finite frequency), the forward column for a positive amplitude, the
-    /// backward one for a negative; times the turn column's factor, linear in |turn| (1 without
-    /// a turn column, and for a non-finite turn).
-    pub fn scale(&self, gait: Gait, frequency_hz: f64, amplitude: f64, turn: f64) -> f64 {
+    /// backward one for a negative; times the turn column's factor, linear in the inner side's
+    /// stride drop ([`super::turning::inner_stride_drop`]: |turn| under the default turn law;
+    /// 1 without a turn column, and for a non-finite drop).
+    pub fn scale(&self, gait: Gait, frequency_hz: f64, amplitude: f64, stride_drop: f64) -> f64 {
         let Some(table) = &self.tables[gait.index()] else {
             return 1.0;
         };
@@ -100,7 +101,7 @@ impl SlipScale {
             &table.forward
         };
         let turning = match &table.turn {
-            Some(curve) if turn.is_finite() => curve.at(turn.abs()),
+            Some(curve) if stride_drop.is_finite() => curve.at(stride_drop.abs()),
             _ => 1.0,
         };
         column.at(frequency_hz) * turning

@@ -14,8 +14,7 @@ pub fn desired_alpha(turn: f64, inner_side_backward: bool) -> [f64; LEG_COUNT] {
     } else {
         0.0
     };
-    let inner_gain = if inner_side_backward { 2.0 } else { 1.0 };
-    let inner = 1.0 - inner_gain * turn.abs();
+    let inner = 1.0 - inner_stride_drop(turn, inner_side_backward);
     Leg::ALL.map(|leg| {
         let is_inner = if turn > 0.0 {
             leg.is_left()
@@ -28,6 +27,19 @@ pub fn desired_alpha(turn: f64, inner_side_backward: bool) -> [f64; LEG_COUNT] {
             1.0
         }
     })
+}
+
+/// How much of its stride the inner side loses, 1 − α of the inner legs: |turn| (0 straight,
+/// 1 stopped) or, with `inner_side_backward`, 2|turn| (up to 2, stepping fully backwards). What
+/// the odometry's slip table is keyed on, so one table serves both laws.
+pub fn inner_stride_drop(turn: f64, inner_side_backward: bool) -> f64 {
+    let turn = if turn.is_finite() {
+        turn.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let inner_gain = if inner_side_backward { 2.0 } else { 1.0 };
+    inner_gain * turn.abs()
 }
 
 /// The first-order filter α̇_t = a_t (α_t,d − α_t), integrated exactly.
@@ -65,5 +77,14 @@ mod tests {
         assert_eq!(desired_alpha(0.5, false), [0.5, 1.0, 0.5, 1.0]);
         assert_eq!(desired_alpha(1.0, true), [-1.0, 1.0, -1.0, 1.0]);
         assert_eq!(desired_alpha(f64::NAN, false), [1.0; 4]);
+        assert_eq!(desired_alpha(-0.25, true), [1.0, 0.5, 1.0, 0.5]);
+    }
+
+    #[test]
+    fn stride_drop_is_what_the_inner_side_loses() {
+        assert_eq!(inner_stride_drop(-0.4, false), 0.4);
+        assert_eq!(inner_stride_drop(0.4, true), 0.8);
+        assert_eq!(inner_stride_drop(3.0, true), 2.0);
+        assert_eq!(inner_stride_drop(f64::NAN, true), 0.0);
     }
 }

@@ -43,6 +43,8 @@ pub struct VelocityState {
     pub integral: [f64; 2],
     /// The last setpoints handed out (the rate limiter's memory).
     pub output: GaitCommand,
+    /// Time walking since the last start, s (the integrals wait `integral_delay_s`).
+    pub walking_s: f64,
 }
 
 /// What one tick decided, for tests and diagnosis.
@@ -112,6 +114,7 @@ impl VelocityController {
             filtered: [measured.forward_m_s, measured.yaw_rate_rad_s],
             integral: [0.0; 2],
             output: from,
+            walking_s: 0.0,
         };
     }
 
@@ -138,7 +141,8 @@ impl VelocityController {
         if !walking {
             s.integral = [0.0; 2];
             s.filtered = [0.0; 2];
-            let step = command_for(&map, target);
+            s.walking_s = 0.0;
+            let step = command_for(&map, target, target[0]);
             s.output = step.command;
             return Some(step);
         }
@@ -163,19 +167,8 @@ impl VelocityController {
             asked[1] = 0.0;
             s.integral[1] = 0.0;
         }
-        let step = command_for(&map, asked);
-        let ki = [c.forward_ki_per_s, c.yaw_ki_per_s];
-        let clamp = [c.forward_integral_max_m_s, c.yaw_integral_max_rad_s];
-        for k in 0..2 {
-            if k == 1 && target[1] == 0.0 {
-                continue;
-            }
-            if step.blocked[k] == 0.0 || error[k].signum() != step.blocked[k] {
-                s.integral[k] =
-                    (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
-            }
-        }
-        s.output = GaitCommand {
+        let step = command_for(&map, asked, target[0]);
+        let limited = GaitCommand {
             frequency_hz: toward(
                 s.output.frequency_hz,
                 step.command.frequency_hz,
@@ -188,6 +181,13 @@ impl VelocityController {
             ),
             turn: toward(s.output.turn, step.command.turn, c.turn_rate_per_s * dt_s),
         };
+        // The integrals wait while the walk settles and while the rate limits hold the
+        // setpoints back: an error then says nothing about the map.
+        s.walking_s = (s.walking_s + dt_s).min(c.integral_delay_s.max(0.0) + 1.0);
+        if s.walking_s >= c.integral_delay_s && limited == step.command {
+            integrate(s, c, &step, error, target[1] == 0.0, dt_s);
+        }
+        s.output = limited;
         Some(VelocityStep {
             command: s.output,
             ..step
@@ -196,38 +196,61 @@ impl VelocityController {
 }
 
 /// The map's setpoints for `asked` (m/s, rad/s), before rate limiting, and per axis the sign
-/// of an error that cannot act: forward at the map's top speed (more has no effect) or held up
-/// by the stride the yaw needs (less has none), yaw at the largest tabulated turn.
-fn command_for(map: &VelocityMap, asked: [f64; 2]) -> VelocityStep {
+/// of an error that cannot act: forward at the map's top speed (more has no effect) or at its
+/// largest turn with the forward speed still above the one asked (less has none), yaw at the
+/// largest tabulated turn with the stride at its top (below it, more yaw is a longer stride).
+///
+/// The commanded forward speed `commanded_m_s` sets the direction of walking (forwards at 0):
+/// a correction that asks for less than nothing asks for 0, the slowest walk, and does not
+/// turn the robot round. Without this a yaw-only command's correction flipped the stride's
+/// sign on noise, through amplitude 0, where the robot cannot turn.
+fn command_for(map: &VelocityMap, asked: [f64; 2], commanded_m_s: f64) -> VelocityStep {
     let [forward, yaw] = asked;
-    let needed = map.stride_needed_for_yaw_m_s(yaw);
-    let held_up = forward.abs() < needed;
-    let stride_m_s = if held_up {
-        needed.copysign(forward)
-    } else {
-        forward
-    };
-    let (frequency_hz, amplitude) = map.stride_for(stride_m_s);
-    let turn = map.turn_for(yaw, map.speed_m_s(frequency_hz, amplitude));
-    let forward_blocked = if forward.abs() >= map.max_forward_m_s() {
-        forward.signum()
-    } else if held_up {
-        -stride_m_s.signum()
+    let direction = if commanded_m_s < 0.0 { -1.0 } else { 1.0 };
+    let steering = map.steer((forward * direction).max(0.0) * direction, yaw);
+    let (frequency_hz, amplitude) = map.stride_for(steering.stride_m_s);
+    let forward_blocked = if steering.stride_at_top {
+        direction
+    } else if steering.turn_at_most || forward * direction < 0.0 {
+        -direction
     } else {
         0.0
     };
-    let yaw_blocked = if yaw != 0.0 && turn.abs() >= map.max_turn() {
-        yaw.signum()
-    } else {
-        0.0
-    };
+    let yaw_blocked =
+        if yaw != 0.0 && steering.stride_at_top && steering.turn.abs() >= map.max_turn() {
+            yaw.signum()
+        } else {
+            0.0
+        };
     VelocityStep {
         command: GaitCommand {
             frequency_hz,
             amplitude,
-            turn,
+            turn: steering.turn,
         },
         asked,
         blocked: [forward_blocked, yaw_blocked],
+    }
+}
+
+/// One tick of both integrals, clamped, neither growing the way its map is saturated; the yaw
+/// integral is held at 0 on a straight command (`straight`).
+fn integrate(
+    s: &mut VelocityState,
+    c: &VelocityConfig,
+    step: &VelocityStep,
+    error: [f64; 2],
+    straight: bool,
+    dt_s: f64,
+) {
+    let ki = [c.forward_ki_per_s, c.yaw_ki_per_s];
+    let clamp = [c.forward_integral_max_m_s, c.yaw_integral_max_rad_s];
+    for k in 0..2 {
+        if k == 1 && straight {
+            continue;
+        }
+        if step.blocked[k] == 0.0 || error[k].signum() != step.blocked[k] {
+            s.integral[k] = (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
+        }
     }
 }

@@ -60,7 +60,7 @@ impl MonotoneTable {
 
 /// `to` at `at` over the increasing column `from`, linear between points, the end values
 /// outside them (NaN takes the first). `from` and `to` are equally long and not empty.
-pub(super) fn interpolate_clamped(from: &[f64], to: &[f64], at: f64) -> f64 {
+pub fn interpolate_clamped(from: &[f64], to: &[f64], at: f64) -> f64 {
     let n = from.len();
     if at.is_nan() || at <= from[0] {
         return to[0];
@@ -93,6 +93,24 @@ pub struct VelocityMap {
     turn_reference_m_s: f64,
     /// Yaw rates (at the reference stride) below this give turn 0, rad/s.
     yaw_deadband_rad_s: f64,
+    /// Forward speed at each of `yaw`'s turns over the straight speed (1 without the column).
+    turn_forward_scale: [f64; MAX_MAP_POINTS],
+    /// The turn law the yaw table was measured under.
+    inner_side_backward: bool,
+}
+
+/// A turn and the straight stride to walk it with, for a forward speed and yaw rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Steering {
+    /// The turn setpoint, signed.
+    pub turn: f64,
+    /// The straight speed of the stride (frequency and amplitude), signed like the walk, m/s.
+    pub stride_m_s: f64,
+    /// The stride is at the map's top speed: a faster forward speed cannot be had.
+    pub stride_at_top: bool,
+    /// The turn is the map's largest and the forward speed is still above the one asked: a
+    /// slower forward speed (for this yaw) cannot be had.
+    pub turn_at_most: bool,
 }
 
 impl VelocityMap {
@@ -100,12 +118,100 @@ impl VelocityMap {
     pub fn new(config: &VelocityMapConfig) -> Option<Self> {
         let forward = MonotoneTable::new(&config.frequency_hz, &config.forward_m_s)?;
         let yaw = MonotoneTable::new(&config.turn, &config.yaw_rate_rad_s)?;
+        let mut turn_forward_scale = [1.0; MAX_MAP_POINTS];
+        match config.turn_forward_scale.len() {
+            0 => {}
+            n if n == config.turn.len() => {
+                turn_forward_scale[..n].copy_from_slice(&config.turn_forward_scale)
+            }
+            _ => return None,
+        }
+        if turn_forward_scale[0] <= 0.0 || turn_forward_scale.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
         Some(VelocityMap {
             forward,
             yaw,
             turn_reference_m_s: forward.forward(config.turn_frequency_hz),
             yaw_deadband_rad_s: config.yaw_deadband_rad_s,
+            turn_forward_scale,
+            inner_side_backward: config.inner_side_backward,
         })
+    }
+
+    /// The turn law the controller must use while this map drives.
+    pub fn inner_side_backward(&self) -> bool {
+        self.inner_side_backward
+    }
+
+    /// The turn and stride that give `forward_m_s` and `yaw_rate_rad_s` together.
+    ///
+    /// Both speeds are taken to scale with the stride's straight speed s, the turn c setting
+    /// their ratio: forward = s·φ(c), yaw = s·Y(c)/s_ref (Y the yaw table at the reference
+    /// stride s_ref, φ the forward-scale column). So c solves Y(c)·|v| = φ(c)·|r|·s_ref,
+    /// found exactly on the piecewise-linear tables, and s = |r|·s_ref / Y(c). Asking more
+    /// yaw per metre than the largest turn gives takes that turn (on the backward law: turning
+    /// on the spot) with the stride its yaw needs. A stride past the top speed is held there
+    /// and the turn chosen for the yaw at it: the yaw rate is kept, the forward speed gives.
+    /// Below the dead band (at the stride) the turn is 0. The sign of `forward_m_s` (−0 too)
+    /// is the direction of walking; walking backwards turns the other way for the same turn.
+    pub fn steer(&self, forward_m_s: f64, yaw_rate_rad_s: f64) -> Steering {
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let (v, r) = (finite(forward_m_s), finite(yaw_rate_rad_s));
+        let walk_sign = if v.is_sign_negative() { -1.0 } else { 1.0 };
+        let straight = Steering {
+            turn: 0.0,
+            stride_m_s: v.clamp(-self.max_forward_m_s(), self.max_forward_m_s()),
+            stride_at_top: v.abs() >= self.max_forward_m_s(),
+            turn_at_most: false,
+        };
+        if r == 0.0 {
+            return straight;
+        }
+        let (turn, turn_at_most) = self.turn_for_ratio(v.abs(), r.abs());
+        let yaw_at_reference = self.yaw.forward(turn);
+        let stride = r.abs() * self.turn_reference_m_s / yaw_at_reference;
+        if yaw_at_reference < self.yaw_deadband_rad_s {
+            return straight;
+        }
+        if stride >= self.max_forward_m_s() {
+            let top = self.max_forward_m_s() * walk_sign;
+            return Steering {
+                turn: self.turn_for(r, top),
+                stride_m_s: top,
+                stride_at_top: true,
+                turn_at_most: false,
+            };
+        }
+        Steering {
+            turn: turn * r.signum() * walk_sign,
+            stride_m_s: stride * walk_sign,
+            stride_at_top: false,
+            turn_at_most,
+        }
+    }
+
+    /// φ at a turn from 0, linear between the yaw table's turns.
+    pub fn forward_scale_at(&self, turn: f64) -> f64 {
+        let n = self.yaw.len;
+        interpolate_clamped(&self.yaw.x[..n], &self.turn_forward_scale[..n], turn)
+    }
+
+    /// The turn c whose yaw over forward speed is `yaw / forward` (at the reference stride),
+    /// the root of Y(c)·forward − φ(c)·yaw·s_ref on the tables; the largest turn (and `true`)
+    /// if even that one gives too little yaw per metre. `yaw` > 0, `forward` ≥ 0.
+    fn turn_for_ratio(&self, forward: f64, yaw: f64) -> (f64, bool) {
+        let n = self.yaw.len;
+        let (c, y, phi) = (&self.yaw.x, &self.yaw.y, &self.turn_forward_scale);
+        let gap = |i: usize| y[i] * forward - phi[i] * yaw * self.turn_reference_m_s;
+        for i in 1..n {
+            let (g0, g1) = (gap(i - 1), gap(i));
+            if g1 >= 0.0 {
+                let t = if g1 > g0 { -g0 / (g1 - g0) } else { 1.0 };
+                return (c[i - 1] + t.clamp(0.0, 1.0) * (c[i] - c[i - 1]), false);
+            }
+        }
+        (c[n - 1], true)
     }
 
     /// The fastest forward speed the map reaches, m/s.
@@ -166,10 +272,5 @@ impl VelocityMap {
         let turn = self.yaw.inverse(at_reference);
         let direction = if stride_m_s < 0.0 { -1.0 } else { 1.0 };
         turn * yaw_rate_rad_s.signum() * direction
-    }
-
-    /// The slowest straight stride that can give `yaw_rate_rad_s` at the map's largest turn, m/s.
-    pub fn stride_needed_for_yaw_m_s(&self, yaw_rate_rad_s: f64) -> f64 {
-        yaw_rate_rad_s.abs() * self.turn_reference_m_s / self.max_yaw_rate_rad_s()
     }
 }

@@ -19,7 +19,9 @@ pub const MAGIC: &[u8; 8] = b"STOCHREC";
 /// 2: the keyframe carries the odometry and velocity drive's state (version 1 did not).
 /// 3: the attitude feedback's memory carries its filtered rates and ramp time, and its
 /// configuration the rate filter and the ramp.
-pub const FORMAT_VERSION: u16 = 3;
+/// 4: the controller's state carries the turn law in force, the velocity drive's its walking
+/// time, and a velocity map its forward-scale column and turn law.
+pub const FORMAT_VERSION: u16 = 4;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";
 /// The Zenoh encoding of a recording's bytes.

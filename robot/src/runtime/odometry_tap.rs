@@ -4,6 +4,7 @@
 
 use super::ControlLoop;
 use crate::core::odometry::{ImuSample, Odometry, OdometryInput};
+use crate::core::turning::inner_stride_drop;
 use crate::core::{LegJoints, LEG_COUNT};
 use stoch_protocol::status::RobotMode;
 
@@ -50,10 +51,11 @@ impl ControlLoop {
             return 1.0;
         }
         let s = &self.controller.output().setpoints;
+        let drop = inner_stride_drop(s.turn, self.controller.inner_side_backward());
         self.controller
             .params()
             .slip
-            .scale(s.gait, s.frequency_hz, s.amplitude, s.turn)
+            .scale(s.gait, s.frequency_hz, s.amplitude, drop)
     }
 
     /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,

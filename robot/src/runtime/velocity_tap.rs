@@ -13,8 +13,28 @@ use stoch_protocol::Setpoints;
 
 impl ControlLoop {
     /// The setpoints this tick drives, and the velocity command behind them (`None`:
-    /// setpoints drive, or the bound gait has no map and the mailbox's setpoints stand).
+    /// setpoints drive, or the bound gait has no map and the mailbox's setpoints stand). Sets
+    /// the controller's turn law to match: the map's while velocity drive drives.
     pub(super) fn drive_setpoints(
+        &mut self,
+        desired: &DesiredState,
+        dt_s: f64,
+    ) -> (Setpoints, Option<VelocityTarget>) {
+        let (setpoints, velocity) = self.velocity_setpoints(desired, dt_s);
+        let configured = self.controller.params().inner_side_backward;
+        let law = match velocity {
+            Some(_) => self
+                .velocity
+                .map(setpoints.gait)
+                .map_or(configured, |map| map.inner_side_backward()),
+            None => configured,
+        };
+        self.controller.set_inner_side_backward(law);
+        (setpoints, velocity)
+    }
+
+    /// The setpoints with velocity drive's frequency, amplitude and turn when it drives.
+    fn velocity_setpoints(
         &mut self,
         desired: &DesiredState,
         dt_s: f64,

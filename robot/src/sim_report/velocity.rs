@@ -164,10 +164,11 @@ pub fn markdown(results: &[RunResult]) -> String {
     md
 }
 
-/// `sim-report --velocity-map`: measures the trot's map (speed over frequency at amplitude 1,
-/// yaw rate over turn at 2 Hz) on the plant's ground truth and returns it as the TOML table
-/// `[control.velocity.maps.trot]`. Points that do not increase are left out (the inverse must
-/// be monotone), and the table stops at the fastest frequency.
+/// `sim-report --velocity-map`: measures the trot's map (speed over frequency at amplitude 1;
+/// yaw rate and forward speed over turn at 2 Hz, under the backward turn law) on the plant's
+/// ground truth and returns it as the TOML table `[control.velocity.maps.trot]`. Points that
+/// do not increase are left out (the inverse must be monotone), and the table stops at the
+/// fastest frequency.
 pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
     let base = RunSpec {
         settle_s: SETTLE_S,
@@ -191,24 +192,40 @@ pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
         speed.push((frequency_hz, r.metrics.forward_speed_m_s));
     }
     let turn_frequency_hz = 2.0;
+    let straight_m_s = speed
+        .iter()
+        .find(|p| p.0 == turn_frequency_hz)
+        .map_or(f64::NAN, |p| p.1);
+    // Under the backward law: turn 0.5 stops the inner side, 1 steps it fully backwards.
+    let mut turning = config.clone();
+    turning.control.turning.inner_side_backward = true;
     let mut yaw = vec![(0.0, 0.0)];
-    for turn in [0.25, 0.5, 0.625, 0.75, 0.875, 1.0] {
+    let mut forward = vec![(0.0, straight_m_s)];
+    for turn in [
+        0.125, 0.25, 0.3125, 0.375, 0.4375, 0.5, 0.625, 0.75, 0.875, 1.0,
+    ] {
         let r = execute(
-            config,
+            &turning,
             &RunSpec {
                 turn,
                 kind: RunKind::Turn,
                 ..base
             },
         )?;
+        let m = &r.metrics;
         eprintln!(
-            "map: trot 2 Hz turn {turn:.3}: {:+.3} rad/s",
-            r.metrics.yaw_rate_rad_s
+            "map: trot 2 Hz turn {turn:.3}: {:+.3} rad/s, {:+.3} m/s",
+            m.yaw_rate_rad_s, m.forward_speed_m_s
         );
-        yaw.push((turn, r.metrics.yaw_rate_rad_s));
+        yaw.push((turn, m.yaw_rate_rad_s));
+        forward.push((turn, m.forward_speed_m_s));
     }
     let speed = increasing(&speed, true);
     let yaw = yaw_from_crossing(&yaw);
+    let scale: Vec<(f64, f64)> = yaw
+        .iter()
+        .map(|p| (p.0, interpolate(&forward, p.0) / straight_m_s))
+        .collect();
     let column = |points: &[(f64, f64)], pick: fn(&(f64, f64)) -> f64, digits: usize| {
         points
             .iter()
@@ -218,12 +235,20 @@ pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
     };
     Ok(format!(
         "[control.velocity.maps.trot]\nsource = \"{source}\"\nfrequency_hz = [{}]\nforward_m_s = [{}]\n\
-         turn_frequency_hz = {turn_frequency_hz:.1}\nturn = [{}]\nyaw_rate_rad_s = [{}]\n",
+         turn_frequency_hz = {turn_frequency_hz:.1}\ninner_side_backward = true\nturn = [{}]\n\
+         yaw_rate_rad_s = [{}]\nturn_forward_scale = [{}]\n",
         column(&speed, |p| p.0, 2),
         column(&speed, |p| p.1, 3),
-        column(&yaw, |p| p.0, 3),
+        column(&yaw, |p| p.0, 4),
         column(&yaw, |p| p.1, 3),
+        column(&scale, |p| p.1, 3),
     ))
+}
+
+/// y at `x` on the measured points (increasing x), linear between them.
+fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
+    let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
+    crate::core::velocity_map::interpolate_clamped(&xs, &ys, x)
 }
 
 /// `sim-report --velocity-map --out DIR`: measures the map, prints it and writes

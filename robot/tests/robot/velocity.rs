@@ -19,6 +19,20 @@ fn test_map() -> VelocityMapConfig {
         turn: vec![0.0, 1.0],
         yaw_rate_rad_s: vec![0.0, 0.6],
         yaw_deadband_rad_s: 0.0,
+        turn_forward_scale: vec![],
+        inner_side_backward: false,
+    }
+}
+
+/// As [`test_map`] but under the backward law: yaw 0, 0.6, 1.2 rad/s at turn 0, 0.5, 1, the
+/// forward speed falling to 1, 0.5 and `last_scale` of the straight one.
+fn spin_map(last_scale: f64) -> VelocityMapConfig {
+    VelocityMapConfig {
+        turn: vec![0.0, 0.5, 1.0],
+        yaw_rate_rad_s: vec![0.0, 0.6, 1.2],
+        turn_forward_scale: vec![1.0, 0.5, last_scale],
+        inner_side_backward: true,
+        ..test_map()
     }
 }
 
@@ -83,7 +97,112 @@ fn the_inverse_map_gives_frequency_above_the_slowest_speed_and_amplitude_below_i
         "backwards turns the other way"
     );
     assert_eq!(map.turn_for(0.3, 0.0), 0.0);
-    assert!(close(map.stride_needed_for_yaw_m_s(0.3), 0.2));
+    // Without a forward-scale column, a yaw the forward stride cannot give holds the stride up
+    // to what the yaw needs at the full turn.
+    let held = map.steer(0.1, 0.3);
+    assert!(
+        close(held.turn, 1.0) && close(held.stride_m_s, 0.2),
+        "{held:?}"
+    );
+    assert!(held.turn_at_most && !held.stride_at_top);
+}
+
+#[test]
+fn steering_solves_for_the_turn_whose_yaw_per_metre_is_the_one_asked() {
+    let map = VelocityMap::new(&spin_map(0.0)).expect("valid");
+    assert!(map.inner_side_backward());
+    // 0.1 m/s at 0.3 rad/s: Y(c)·0.1 = φ(c)·0.3·0.4 holds at c = 0.5 (Y 0.6, φ 0.5), and the
+    // stride 0.3·0.4/0.6 = 0.2 m/s walks 0.2·0.5 = 0.1 m/s.
+    let s = map.steer(0.1, 0.3);
+    assert!(close(s.turn, 0.5) && close(s.stride_m_s, 0.2), "{s:?}");
+    assert!(close(s.stride_m_s * map.forward_scale_at(s.turn), 0.1));
+    // Yaw only: the turn where the forward speed is 0 (on the spot), a stride of 0.1 m/s.
+    let s = map.steer(0.0, -0.3);
+    assert!(close(s.turn, -1.0) && close(s.stride_m_s, 0.1), "{s:?}");
+    assert!(!s.turn_at_most);
+    // Backwards, the same turn turns the other way.
+    let s = map.steer(-0.1, 0.3);
+    assert!(close(s.turn, -0.5) && close(s.stride_m_s, -0.2), "{s:?}");
+    // Past the top speed the stride stays at the top and the yaw is kept: 0.3 rad/s at the
+    // 0.4 m/s reference is turn 0.25.
+    let s = map.steer(0.45, 0.3);
+    assert!(
+        s.stride_at_top && close(s.stride_m_s, 0.4) && close(s.turn, 0.25),
+        "{s:?}"
+    );
+    // When even the full turn walks forwards, yaw only takes it and says so.
+    let s = VelocityMap::new(&spin_map(0.25))
+        .expect("valid")
+        .steer(0.0, 0.3);
+    assert!(close(s.turn, 1.0) && s.turn_at_most, "{s:?}");
+    // Straight and non-finite.
+    assert_eq!(map.steer(0.3, 0.0).turn, 0.0);
+    assert_eq!(map.steer(f64::NAN, f64::NAN).stride_m_s, 0.0);
+}
+
+#[test]
+fn a_correction_below_zero_does_not_turn_a_yaw_only_command_round() {
+    let cfg = VelocityConfig {
+        maps: [(Gait::Trot, spin_map(0.0))].into(),
+        ..VelocityConfig::default()
+    };
+    let mut c = VelocityController::new(&cfg);
+    c.step(
+        Gait::Trot,
+        target(0.0, 0.3),
+        measured(0.0, 0.0),
+        false,
+        DT_S,
+    );
+    for _ in 0..500 {
+        // The robot creeps forwards; the correction asks for less than nothing.
+        let step = c
+            .step(
+                Gait::Trot,
+                target(0.0, 0.3),
+                measured(0.05, 0.3),
+                true,
+                DT_S,
+            )
+            .expect("a map");
+        assert!(step.command.amplitude > 0.0, "{step:?}");
+        assert!(step.command.turn > 0.0, "{step:?}");
+        assert_eq!(step.blocked[0], -1.0, "less forward cannot be had");
+    }
+    assert!(c.state().integral[0] >= 0.0, "{:?}", c.state());
+}
+
+#[test]
+fn the_integrals_wait_for_the_walk_to_settle() {
+    let cfg = config();
+    let mut c = VelocityController::new(&cfg);
+    c.step(
+        Gait::Trot,
+        target(0.3, 0.2),
+        measured(0.0, 0.0),
+        false,
+        DT_S,
+    );
+    let delay_ticks = (cfg.integral_delay_s / DT_S).round() as usize;
+    for _ in 0..delay_ticks - 1 {
+        c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
+        assert_eq!(c.state().integral, [0.0, 0.0]);
+    }
+    for _ in 0..10 {
+        c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
+    }
+    let [forward, yaw] = c.state().integral;
+    assert!(forward > 0.0 && yaw > 0.0, "{:?}", c.state());
+    // Stopping and walking again waits again.
+    c.step(
+        Gait::Trot,
+        target(0.3, 0.2),
+        measured(0.0, 0.0),
+        false,
+        DT_S,
+    );
+    c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
+    assert_eq!(c.state().integral, [0.0, 0.0]);
 }
 
 #[test]
@@ -263,7 +382,8 @@ fn a_yaw_only_command_keeps_the_stride_the_turn_needs() {
     assert_eq!(step.command.frequency_hz, 1.0);
     assert!(close(step.command.amplitude, 1.0));
     assert!(close(step.command.turn, 1.0));
-    assert_eq!(step.blocked, [-1.0, 1.0]);
+    // Less forward cannot be had; more yaw can, with a longer stride.
+    assert_eq!(step.blocked, [-1.0, 0.0]);
 }
 
 #[test]
@@ -285,6 +405,18 @@ fn a_map_that_is_not_monotone_is_refused_with_its_key() {
         .to_string();
     assert!(
         error.contains("control.velocity.maps.pace.forward_m_s"),
+        "{error}"
+    );
+    let text =
+        "[control.velocity.maps.trot]\nfrequency_hz = [1.0, 2.0]\nforward_m_s = [0.2, 0.4]\n\
+                turn_frequency_hz = 2.0\nturn = [0.0, 1.0]\nyaw_rate_rad_s = [0.0, 0.6]\n\
+                turn_forward_scale = [1.0]\n";
+    let error = RobotConfig::from_toml(text)
+        .expect_err("lengths differ")
+        .to_string();
+    assert!(
+        error.contains("control.velocity.maps.trot.turn_forward_scale")
+            && error.contains("turn (2)"),
         "{error}"
     );
     let text = "[control.velocity]\nforward_kp = -1.0\n";
@@ -353,4 +485,33 @@ fn the_loop_drives_by_velocity_without_allocating_and_reports_it() {
     rig.run(2);
     assert_eq!(rig.last().status.velocity, None);
     assert_eq!(rig.last().status.applied.turn, setpoints.turn);
+}
+
+#[test]
+fn velocity_drive_turns_under_its_maps_law_and_setpoints_under_the_configured_one() {
+    let mut rig = crate::loop_rig::LoopRig::new().walking();
+    assert!(
+        !rig.control.params().inner_side_backward,
+        "configured: stop"
+    );
+    // Yaw only, left: the shipped map's backward law steps the left (inner) legs backwards.
+    rig.desired.velocity = Some(target(0.0, 0.5));
+    let setpoints = rig.desired.setpoints;
+    rig.setpoints(setpoints);
+    rig.run(250);
+    let alpha = rig.last().cpg.turn_alpha;
+    assert!(
+        alpha[0] < -0.5 && alpha[2] < -0.5,
+        "FL and HL step back: {alpha:?}"
+    );
+    assert!(alpha[1] > 0.99 && alpha[3] > 0.99, "{alpha:?}");
+    // The operator's own full-left turn stops the inner legs, as configured.
+    rig.desired.velocity = None;
+    rig.setpoints(stoch_protocol::Setpoints {
+        turn: 1.0,
+        ..setpoints
+    });
+    rig.run(250);
+    let alpha = rig.last().cpg.turn_alpha;
+    assert!(alpha[0].abs() < 0.01 && alpha[2].abs() < 0.01, "{alpha:?}");
 }

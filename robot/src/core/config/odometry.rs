@@ -26,8 +26,10 @@ pub struct SlipScaleConfig {
     pub forward_scale: Vec<f64>,
     /// The same at amplitude −1.
     pub backward_scale: Vec<f64>,
-    /// Turn setpoints |turn|, strictly increasing from 0 to 1; with `turn_scale`, what turning
-    /// multiplies the frequency's scale by (the outer feet skid in a turn). Empty: no turn
+    /// The inner side's stride drop 1 − α (|turn| under the default turn law, 2|turn| under
+    /// the backward one; the last point's scale holds past it), strictly increasing from 0 to
+    /// 1; with `turn_scale`, what turning multiplies the frequency's scale by (the outer feet
+    /// skid in a turn). Empty: no turn
     /// correction.
     #[serde(default)]
     pub turn: Vec<f64>,

@@ -34,6 +34,18 @@ pub struct VelocityMapConfig {
     /// yaw are not in the table).
     #[serde(default = "default_yaw_deadband_rad_s")]
     pub yaw_deadband_rad_s: f64,
+    /// The ground-truth forward speed at each turn over the straight speed at
+    /// `turn_frequency_hz` (a turn slows the walk; under the backward law the full turn
+    /// nearly stops it). Absent: 1 at every turn, the forward speed taken not to depend on
+    /// the turn.
+    #[serde(default)]
+    pub turn_forward_scale: Vec<f64>,
+    /// The turn law the yaw column was measured under, and the one the controller uses while
+    /// velocity drive walks this gait: `true` steps the inner side backwards past turn 0.5
+    /// (α = 1 − 2|turn|, turning on the spot at 1), whatever `[control.turning]` says for the
+    /// operator's own setpoints.
+    #[serde(default)]
+    pub inner_side_backward: bool,
 }
 
 /// Gains, filter, limits and maps of the velocity drive mode.
@@ -61,6 +73,9 @@ pub struct VelocityConfig {
     pub amplitude_rate_per_s: f64,
     /// The fastest change of the turn setpoint, 1/s.
     pub turn_rate_per_s: f64,
+    /// The integrals start this long after walking starts, s: while the stride ramps in and
+    /// the measurement's filter catches up, the error is the start's, not the map's.
+    pub integral_delay_s: f64,
     /// One map per gait that accepts `cmd/velocity`; a gait without one refuses it.
     pub maps: BTreeMap<Gait, VelocityMapConfig>,
 }
@@ -72,16 +87,17 @@ fn default_yaw_deadband_rad_s() -> f64 {
 /// The shipped trot map (robot/default-config.toml names how it was measured).
 pub fn default_trot_map() -> VelocityMapConfig {
     VelocityMapConfig {
-        source: "stoch-robot sim-report --velocity-map, commit 6bb6b5b, default config, 2026-12-15"
-            .into(),
+        source: "stoch-robot sim-report --velocity-map, default config, 2026-12-23".into(),
         frequency_hz: vec![0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5],
         forward_m_s: vec![
             0.127, 0.195, 0.212, 0.232, 0.251, 0.264, 0.308, 0.444, 0.524,
         ],
         turn_frequency_hz: 2.0,
-        turn: vec![0.629, 0.75, 0.875, 1.0],
-        yaw_rate_rad_s: vec![0.0, 0.163, 0.504, 0.649],
+        turn: vec![0.3144, 0.375, 0.4375, 0.5, 0.75, 0.875, 1.0],
+        yaw_rate_rad_s: vec![0.0, 0.163, 0.504, 0.649, 0.867, 0.963, 1.277],
         yaw_deadband_rad_s: default_yaw_deadband_rad_s(),
+        turn_forward_scale: vec![0.411, 0.422, 0.487, 0.545, 0.236, 0.168, 0.099],
+        inner_side_backward: true,
     }
 }
 
@@ -98,6 +114,7 @@ impl Default for VelocityConfig {
             frequency_rate_hz_s: 1.0,
             amplitude_rate_per_s: 1.0,
             turn_rate_per_s: 1.0,
+            integral_delay_s: 1.5,
             maps: BTreeMap::from([(Gait::Trot, default_trot_map())]),
         }
     }
@@ -178,6 +195,7 @@ impl VelocityMapConfig {
         for r in &self.yaw_rate_rad_s {
             range(&field("yaw_rate_rad_s"), *r, 0.0, 5.0, "rad/s (from 0)")?;
         }
+        self.validate_turn_forward_scale(key)?;
         if self.yaw_rate_rad_s[0] != 0.0 {
             return Err(ConfigError::invalid(
                 field("yaw_rate_rad_s"),
@@ -192,6 +210,40 @@ impl VelocityMapConfig {
             1.0,
             "rad/s",
         )
+    }
+
+    /// Empty, or one factor per turn point, each finite in [−0.5, 1.5], the first positive
+    /// (where the yaw starts the robot still walks forwards).
+    fn validate_turn_forward_scale(&self, key: &str) -> Check {
+        let scale = &self.turn_forward_scale;
+        if scale.is_empty() {
+            return Ok(());
+        }
+        let name = format!("{key}.turn_forward_scale");
+        if scale.len() != self.turn.len() {
+            return Err(ConfigError::invalid(
+                name,
+                format!("a table of {} points", scale.len()),
+                &format!("as many points as turn ({})", self.turn.len()),
+            ));
+        }
+        for v in scale {
+            range(
+                &name,
+                *v,
+                -0.5,
+                1.5,
+                "(forward speed over the straight speed)",
+            )?;
+        }
+        if scale[0] <= 0.0 {
+            return Err(ConfigError::invalid(
+                name,
+                format!("a table starting at {}", scale[0]),
+                "a positive first factor (the robot walks forwards where the yaw starts)",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -220,6 +272,13 @@ impl VelocityConfig {
         ] {
             range(&key(name), value, 0.0, hi, "")?;
         }
+        range(
+            &key("integral_delay_s"),
+            self.integral_delay_s,
+            0.0,
+            10.0,
+            "s",
+        )?;
         for (name, value, hi) in [
             ("frequency_rate_hz_s", self.frequency_rate_hz_s, 20.0),
             ("amplitude_rate_per_s", self.amplitude_rate_per_s, 20.0),
