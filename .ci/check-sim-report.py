@@ -81,12 +81,12 @@ def check_terrain(runs, summary, check):
 
 def check_velocity(runs, check):
     """Velocity drive (kind "velocity", SIMULATION.md, section Velocity commands): on the
-    ground truth, every straight command (yaw 0, 0.1 to 0.5 m/s) within max(10 %, 0.03) on both
-    axes, the forward speed of the 0.2 m/s turning commands (met since the odometry's turn
-    column), and the yaw rate of every turning command from 0.3 m/s. Not barred: the forward
-    speed while turning at 0.5 rad/s from 0.3 m/s (the abduction-free trot tops out near
-    0.24 m/s there, whatever the command), and the yaw at 0.1 and 0.2 m/s (measured 0.33 to 0.40
-    rad/s at 0.1; 0.556 at 0.2 m/s left, 0.006 over its bar)."""
+    ground truth, within max(10 %, 0.03) on both axes every command the trot can walk: the
+    straight ones (yaw 0, 0.1 to 0.5 m/s) and the turning ones at 0.1 and 0.2 m/s; the yaw rate
+    of every turning command from 0.3 m/s and of the yaw-only one. Not barred: the forward speed
+    while turning at 0.5 rad/s from 0.3 m/s (the abduction-free trot tops out near 0.24 m/s
+    there, whatever the command), and the yaw-only command's forward speed (it drifts backwards
+    at about 0.05 m/s, which the odometry does not see)."""
     velocity = [r["velocity"] for r in runs if r["kind"] == "velocity"]
     if not velocity:
         check(False, "no velocity runs in the report")
@@ -94,13 +94,12 @@ def check_velocity(runs, check):
     for v in velocity:
         name = f"velocity {v['commanded_forward_m_s']:.2f} m/s {v['commanded_yaw_rate_rad_s']:+.2f} rad/s"
         forward = v["commanded_forward_m_s"]
-        straight = v["commanded_yaw_rate_rad_s"] == 0.0 and forward > 0.0
-        if straight or abs(forward - 0.2) < 1e-9:
+        walkable = 0.0 < forward <= 0.2 + 1e-9 or (forward > 0.0 and v["commanded_yaw_rate_rad_s"] == 0.0)
+        if walkable:
             check(v["forward_pass"], f"{name}: forward error {v['forward_error_m_s']:.3f} m/s "
                   f"(bar {v['forward_bar_m_s']:.3f})")
-        if straight or forward >= 0.3:
-            check(v["yaw_pass"], f"{name}: yaw error {v['yaw_error_rad_s']:.3f} rad/s "
-                  f"(bar {v['yaw_bar_rad_s']:.3f})")
+        check(v["yaw_pass"], f"{name}: yaw error {v['yaw_error_rad_s']:.3f} rad/s "
+              f"(bar {v['yaw_bar_rad_s']:.3f})")
 
 
 # The odometry walk (SIMULATION.md, section Odometry): the issue's targets, a position drift
