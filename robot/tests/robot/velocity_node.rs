@@ -119,3 +119,33 @@ fn a_straight_velocity_command_is_tracked_on_the_physics_plant() {
     eprintln!("velocity 0.3 m/s: ground truth {forward_m_s:.3} m/s");
     assert!((forward_m_s - 0.3).abs() < 0.04, "{forward_m_s:.3} m/s");
 }
+
+/// A yaw-only command turns on the spot: the map's backward law steps the inner legs back.
+/// Before it, the same command walked forwards at 0.16 m/s.
+#[test]
+fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
+    let config = RobotConfig::default();
+    let mut sim = SimRun::new(&config).expect("the physics robot starts");
+    sim.setpoints(Setpoints {
+        gait: Gait::Trot,
+        ..config.setpoints
+    });
+    sim.velocity(Some(VelocityTarget {
+        forward_m_s: 0.0,
+        yaw_rate_rad_s: 0.5,
+    }));
+    assert!(sim.start_walking(), "walk mode reached");
+    assert!(sim.run_for(3.0, |_| {}));
+    let (mut forward_sum, mut yaw_sum, mut n) = (0.0, 0.0, 0.0);
+    assert!(sim.run_for(4.0, |s| {
+        let (sin, cos) = s.truth.yaw_rad.sin_cos();
+        let [vx, vy, _] = s.truth.velocity_m_s;
+        forward_sum += vx * cos + vy * sin;
+        yaw_sum += s.truth.yaw_rate_rad_s;
+        n += 1.0;
+    }));
+    let (forward_m_s, yaw_rad_s) = (forward_sum / n, yaw_sum / n);
+    eprintln!("yaw only 0.5 rad/s: ground truth {forward_m_s:.3} m/s, {yaw_rad_s:.3} rad/s");
+    assert!(yaw_rad_s > 0.35 && yaw_rad_s < 0.65, "{yaw_rad_s:.3} rad/s");
+    assert!(forward_m_s.abs() < 0.08, "{forward_m_s:.3} m/s");
+}
