@@ -82,11 +82,9 @@ def check_terrain(runs, summary, check):
 def check_velocity(runs, check):
     """Velocity drive (kind "velocity", SIMULATION.md, section Velocity commands): on the
     ground truth, within max(10 %, 0.03) on both axes every command the trot can walk: the
-    straight ones (yaw 0, 0.1 to 0.5 m/s) and the turning ones at 0.1 and 0.2 m/s; the yaw rate
-    of every turning command from 0.3 m/s and of the yaw-only one. Not barred: the forward speed
-    while turning at 0.5 rad/s from 0.3 m/s (the abduction-free trot tops out near 0.24 m/s
-    there, whatever the command), and the yaw-only command's forward speed (it drifts backwards
-    at about 0.05 m/s, which the odometry does not see)."""
+    straight ones (yaw 0, 0.1 to 0.5 m/s), the turning ones at 0.1 and 0.2 m/s and the yaw-only
+    one; the yaw rate of every command. Not barred: the forward speed while turning at 0.5 rad/s
+    from 0.3 m/s (the abduction-free trot tops out near 0.24 m/s there, whatever the command)."""
     velocity = [r["velocity"] for r in runs if r["kind"] == "velocity"]
     if not velocity:
         check(False, "no velocity runs in the report")
@@ -94,7 +92,7 @@ def check_velocity(runs, check):
     for v in velocity:
         name = f"velocity {v['commanded_forward_m_s']:.2f} m/s {v['commanded_yaw_rate_rad_s']:+.2f} rad/s"
         forward = v["commanded_forward_m_s"]
-        walkable = 0.0 < forward <= 0.2 + 1e-9 or (forward > 0.0 and v["commanded_yaw_rate_rad_s"] == 0.0)
+        walkable = forward <= 0.2 + 1e-9 or v["commanded_yaw_rate_rad_s"] == 0.0
         if walkable:
             check(v["forward_pass"], f"{name}: forward error {v['forward_error_m_s']:.3f} m/s "
                   f"(bar {v['forward_bar_m_s']:.3f})")

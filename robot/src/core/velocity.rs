@@ -208,7 +208,11 @@ fn command_for(map: &VelocityMap, asked: [f64; 2], commanded_m_s: f64) -> Veloci
     let [forward, yaw] = asked;
     let direction = if commanded_m_s < 0.0 { -1.0 } else { 1.0 };
     let steering = map.steer((forward * direction).max(0.0) * direction, yaw);
-    let (frequency_hz, amplitude) = map.stride_for(steering.stride_m_s);
+    let (frequency_hz, amplitude) = if steering.turn == 0.0 {
+        map.stride_for(steering.stride_m_s)
+    } else {
+        map.turning_stride_for(steering.stride_m_s)
+    };
     let forward_blocked = if steering.stride_at_top {
         direction
     } else if steering.turn_at_most || forward * direction < 0.0 {

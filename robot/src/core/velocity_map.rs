@@ -91,6 +91,7 @@ pub struct VelocityMap {
     yaw: MonotoneTable,
     /// The straight speed at the frequency the yaw rates were measured at, m/s.
     turn_reference_m_s: f64,
+    turn_frequency_hz: f64,
     /// Yaw rates (at the reference stride) below this give turn 0, rad/s.
     yaw_deadband_rad_s: f64,
     /// Forward speed at each of `yaw`'s turns over the straight speed (1 without the column).
@@ -133,6 +134,7 @@ impl VelocityMap {
             forward,
             yaw,
             turn_reference_m_s: forward.forward(config.turn_frequency_hz),
+            turn_frequency_hz: config.turn_frequency_hz,
             yaw_deadband_rad_s: config.yaw_deadband_rad_s,
             turn_forward_scale,
             inner_side_backward: config.inner_side_backward,
@@ -253,6 +255,16 @@ impl VelocityMap {
         } else {
             (f_min, sign * speed / v_min)
         }
+    }
+
+    /// Frequency and amplitude for a turning stride: below the straight speed at the frequency
+    /// the turn columns were measured at, that frequency with the amplitude scaled down (where
+    /// the columns hold), above it as [`Self::stride_for`].
+    pub fn turning_stride_for(&self, stride_m_s: f64) -> (f64, f64) {
+        if stride_m_s.abs() >= self.turn_reference_m_s || self.turn_reference_m_s <= 0.0 {
+            return self.stride_for(stride_m_s);
+        }
+        (self.turn_frequency_hz, stride_m_s / self.turn_reference_m_s)
     }
 
     /// The turn (signed) for a yaw rate with a stride that walks straight at `stride_m_s`: the

@@ -135,6 +135,11 @@ fn steering_solves_for_the_turn_whose_yaw_per_metre_is_the_one_asked() {
         .expect("valid")
         .steer(0.0, 0.3);
     assert!(close(s.turn, 1.0) && s.turn_at_most, "{s:?}");
+    // A turning stride slower than the turn columns' 0.4 m/s reference takes their 2 Hz with
+    // the amplitude scaled; a faster one the straight table's frequency at amplitude 1.
+    assert_eq!(map.turning_stride_for(0.1), (2.0, 0.25));
+    assert_eq!(map.turning_stride_for(-0.2), (2.0, -0.5));
+    assert_eq!(map.turning_stride_for(0.4), map.stride_for(0.4));
     // Straight and non-finite.
     assert_eq!(map.steer(0.3, 0.0).turn, 0.0);
     assert_eq!(map.steer(f64::NAN, f64::NAN).stride_m_s, 0.0);
@@ -378,9 +383,10 @@ fn a_yaw_only_command_keeps_the_stride_the_turn_needs() {
             DT_S,
         )
         .expect("a map");
-    // 0.3 rad/s needs the full turn at a 0.2 m/s stride: 1 Hz, amplitude 1.
-    assert_eq!(step.command.frequency_hz, 1.0);
-    assert!(close(step.command.amplitude, 1.0));
+    // 0.3 rad/s needs the full turn at a 0.2 m/s stride: half the 0.4 m/s stride of 2 Hz,
+    // the frequency the turn column was measured at (straight, 0.2 m/s is 1 Hz at amplitude 1).
+    assert_eq!(step.command.frequency_hz, 2.0);
+    assert!(close(step.command.amplitude, 0.5));
     assert!(close(step.command.turn, 1.0));
     // Less forward cannot be had; more yaw can, with a longer stride.
     assert_eq!(step.blocked, [-1.0, 0.0]);

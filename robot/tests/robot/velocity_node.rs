@@ -121,7 +121,8 @@ fn a_straight_velocity_command_is_tracked_on_the_physics_plant() {
 }
 
 /// A yaw-only command turns on the spot: the map's backward law steps the inner legs back.
-/// Before it, the same command walked forwards at 0.16 m/s.
+/// Before it, the same command walked forwards at 0.16 m/s (measured here: 0.451 rad/s and
+/// −0.008 m/s over the 4 s after a 3 s settle).
 #[test]
 fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
     let config = RobotConfig::default();
@@ -147,5 +148,5 @@ fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
     let (forward_m_s, yaw_rad_s) = (forward_sum / n, yaw_sum / n);
     eprintln!("yaw only 0.5 rad/s: ground truth {forward_m_s:.3} m/s, {yaw_rad_s:.3} rad/s");
     assert!(yaw_rad_s > 0.35 && yaw_rad_s < 0.65, "{yaw_rad_s:.3} rad/s");
-    assert!(forward_m_s.abs() < 0.08, "{forward_m_s:.3} m/s");
+    assert!(forward_m_s.abs() < 0.04, "{forward_m_s:.3} m/s");
 }
