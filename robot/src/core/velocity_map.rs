@@ -193,6 +193,11 @@ impl VelocityMap {
         }
     }
 
+    /// T at a turn from 0: the yaw rate at the reference stride, rad/s.
+    pub fn yaw_at_reference(&self, turn: f64) -> f64 {
+        self.yaw.forward(turn)
+    }
+
     /// φ at a turn from 0, linear between the yaw table's turns.
     pub fn forward_scale_at(&self, turn: f64) -> f64 {
         let n = self.yaw.len;

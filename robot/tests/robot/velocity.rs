@@ -521,3 +521,31 @@ fn velocity_drive_turns_under_its_maps_law_and_setpoints_under_the_configured_on
     let alpha = rig.last().cpg.turn_alpha;
     assert!(alpha[0].abs() < 0.01 && alpha[2].abs() < 0.01, "{alpha:?}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 512, ..Default::default() })]
+
+    /// Over any asked speed and yaw rate, the shipped map's steering stays in range, walks the
+    /// way it was told, and inside the envelope gives back what the model was asked.
+    #[test]
+    fn steering_the_shipped_map_stays_in_range_and_inverts_its_model(
+        forward in -0.8f64..0.8,
+        yaw in -1.5f64..1.5,
+    ) {
+        let map = VelocityMap::new(&stoch_robot::core::config::default_trot_map()).expect("valid");
+        let s = map.steer(forward, yaw);
+        proptest::prop_assert!(s.turn.is_finite() && s.turn.abs() <= 1.0, "{s:?}");
+        proptest::prop_assert!(s.stride_m_s.abs() <= map.max_forward_m_s() + 1e-12, "{s:?}");
+        proptest::prop_assert!(s.stride_m_s == 0.0 || (s.stride_m_s < 0.0) == (forward < 0.0), "{s:?}");
+        let (f, a) = map.turning_stride_for(s.stride_m_s);
+        proptest::prop_assert!((0.5..=2.5).contains(&f) && a.abs() <= 1.0 + 1e-12, "{f} {a}");
+        let c = s.turn.abs();
+        if c > 0.0 && !s.stride_at_top && !s.turn_at_most {
+            // forward = s·φ(c) and yaw = s·T(c)/v_ref, as asked.
+            let v = s.stride_m_s.abs() * map.forward_scale_at(c);
+            let r = s.stride_m_s.abs() * map.yaw_at_reference(c) / map.turn_reference_m_s();
+            proptest::prop_assert!((v - forward.abs()).abs() < 1e-9, "{v} for {forward}: {s:?}");
+            proptest::prop_assert!((r - yaw.abs()).abs() < 1e-9, "{r} for {yaw}: {s:?}");
+        }
+    }
+}
