@@ -8,11 +8,13 @@
 //! ```text
 //! v_f += (1 − e^(−dt/τ)) (v_odo − v_f)             (and r_f likewise)
 //! e_v = v* − v_f,  ask_v = v* + k_p e_v + I_v,  I_v += k_i e_v dt  (clamped, anti-windup)
-//! (f, a) = map⁻¹(ask_v),  turn = map⁻¹(ask_r, stride speed of (f, a))
+//! (turn, stride) = map.steer(ask_v, ask_r)      the turn whose yaw per metre is asked
+//! (f, a) = map⁻¹(stride)                         at the turn columns' frequency if turning slowly
 //! ```
 //!
 //! The integral stops growing while the map is saturated in the error's direction (conditional
-//! integration) and is clamped to ±I_max, so a command the robot cannot reach does not wind up.
+//! integration), waits `integral_delay_s` after each start, and is clamped to ±I_max, so a
+//! command the robot cannot reach does not wind up.
 //! The outputs then move at most a set rate per second so the gait stays smooth; the loop hands
 //! them to the mode machine exactly as if the operator had sent them, so every range, filter,
 //! speed limit, watchdog and e-stop rule applies unchanged. At yaw rate 0 the turn is 0 and the
@@ -23,6 +25,10 @@ use super::config::VelocityConfig;
 use super::controller::MAX_DT_S;
 use super::velocity_map::{GaitCommand, VelocityMap};
 use stoch_protocol::Gait;
+
+/// [`VelocityStep::blocked`] for an axis the map cannot act on at all (forward with the stride
+/// at its top and the turn at its largest: neither more nor less forward speed can be had).
+pub const BLOCKED_BOTH_WAYS: f64 = 2.0;
 
 /// What velocity drive is asked to track: the validated `cmd/velocity` itself.
 pub type VelocityTarget = stoch_protocol::VelocityCommand;
@@ -53,8 +59,9 @@ pub struct VelocityStep {
     pub command: GaitCommand,
     /// What was asked of the map (feedforward plus correction): m/s and rad/s.
     pub asked: [f64; 2],
-    /// Per axis, the sign of an error the map cannot act on (saturated that way), or 0: the
-    /// integral does not grow that way (anti-windup).
+    /// Per axis, the sign of an error the map cannot act on (saturated that way), 0 if it
+    /// can act both ways, or [`BLOCKED_BOTH_WAYS`]: the integral does not grow the blocked
+    /// way (anti-windup).
     pub blocked: [f64; 2],
 }
 
@@ -181,10 +188,11 @@ impl VelocityController {
             ),
             turn: toward(s.output.turn, step.command.turn, c.turn_rate_per_s * dt_s),
         };
-        // The integrals wait while the walk settles and while the rate limits hold the
-        // setpoints back: an error then says nothing about the map.
+        // The integrals wait while the walk settles: an error then says nothing about the map.
+        // (Holding them also while the rate limits act froze them for good at 0.1 m/s, where
+        // the filtered yaw swings more than the limits follow: 0.29 rad/s for 0.25.)
         s.walking_s = (s.walking_s + dt_s).min(c.integral_delay_s.max(0.0) + 1.0);
-        if s.walking_s >= c.integral_delay_s && limited == step.command {
+        if s.walking_s >= c.integral_delay_s {
             integrate(s, c, &step, error, target[1] == 0.0, dt_s);
         }
         s.output = limited;
@@ -207,18 +215,21 @@ impl VelocityController {
 fn command_for(map: &VelocityMap, asked: [f64; 2], commanded_m_s: f64) -> VelocityStep {
     let [forward, yaw] = asked;
     let direction = if commanded_m_s < 0.0 { -1.0 } else { 1.0 };
-    let steering = map.steer((forward * direction).max(0.0) * direction, yaw);
+    // Written out rather than `max(0.0)`, whose sign of zero is unspecified: −0 walks back.
+    let along = forward * direction;
+    let speed = if along > 0.0 { along } else { 0.0 };
+    let steering = map.steer(speed * direction, yaw);
     let (frequency_hz, amplitude) = if steering.turn == 0.0 {
         map.stride_for(steering.stride_m_s)
     } else {
         map.turning_stride_for(steering.stride_m_s)
     };
-    let forward_blocked = if steering.stride_at_top {
-        direction
-    } else if steering.turn_at_most || forward * direction < 0.0 {
-        -direction
-    } else {
-        0.0
+    let slowest = steering.turn_at_most || along < 0.0;
+    let forward_blocked = match (steering.stride_at_top, slowest) {
+        (true, true) => BLOCKED_BOTH_WAYS,
+        (true, false) => direction,
+        (false, true) => -direction,
+        (false, false) => 0.0,
     };
     let yaw_blocked =
         if yaw != 0.0 && steering.stride_at_top && steering.turn.abs() >= map.max_turn() {
@@ -253,7 +264,9 @@ fn integrate(
         if k == 1 && straight {
             continue;
         }
-        if step.blocked[k] == 0.0 || error[k].signum() != step.blocked[k] {
+        let blocked = step.blocked[k];
+        let free = blocked == 0.0 || (blocked != BLOCKED_BOTH_WAYS && error[k].signum() != blocked);
+        if free {
             s.integral[k] = (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
         }
     }

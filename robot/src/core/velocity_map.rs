@@ -110,7 +110,8 @@ pub struct Steering {
     /// The stride is at the map's top speed: a faster forward speed cannot be had.
     pub stride_at_top: bool,
     /// The turn is the map's largest and the forward speed is still above the one asked: a
-    /// slower forward speed (for this yaw) cannot be had.
+    /// slower forward speed (for this yaw) cannot be had. With `stride_at_top` as well, the
+    /// forward speed cannot be changed either way.
     pub turn_at_most: bool,
 }
 
@@ -152,10 +153,10 @@ impl VelocityMap {
     /// their ratio: forward = s·φ(c), yaw = s·Y(c)/s_ref (Y the yaw table at the reference
     /// stride s_ref, φ the forward-scale column). So c solves Y(c)·|v| = φ(c)·|r|·s_ref,
     /// found exactly on the piecewise-linear tables, and s = |r|·s_ref / Y(c). Asking more
-    /// yaw per metre than the largest turn gives takes that turn (on the backward law: turning
-    /// on the spot) with the stride its yaw needs. A stride past the top speed is held there
-    /// and the turn chosen for the yaw at it: the yaw rate is kept, the forward speed gives.
-    /// Below the dead band (at the stride) the turn is 0. The sign of `forward_m_s` (−0 too)
+    /// yaw per metre than the largest turn gives takes that turn (under the shipped backward
+    /// law, nearly on the spot) with the stride its yaw needs. A stride past the top speed is
+    /// held there and the turn chosen for the yaw at it: the yaw rate is kept, the forward
+    /// speed gives. Below the dead band (at the stride used) the turn is 0. The sign of `forward_m_s` (−0 too)
     /// is the direction of walking; walking backwards turns the other way for the same turn.
     pub fn steer(&self, forward_m_s: f64, yaw_rate_rad_s: f64) -> Steering {
         let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
@@ -172,18 +173,25 @@ impl VelocityMap {
         }
         let (turn, turn_at_most) = self.turn_for_ratio(v.abs(), r.abs());
         let yaw_at_reference = self.yaw.forward(turn);
-        let stride = r.abs() * self.turn_reference_m_s / yaw_at_reference;
+        let stride = if yaw_at_reference > 0.0 {
+            r.abs() * self.turn_reference_m_s / yaw_at_reference
+        } else {
+            f64::INFINITY
+        };
+        if stride >= self.max_forward_m_s() {
+            // The dead band applies at this stride, inside `turn_for`.
+            let top = self.max_forward_m_s();
+            let turn = self.turn_for(r, top * walk_sign);
+            let at_most = turn.abs() >= self.max_turn();
+            return Steering {
+                turn,
+                stride_m_s: top * walk_sign,
+                stride_at_top: true,
+                turn_at_most: at_most && top * self.forward_scale_at(turn.abs()) > v.abs(),
+            };
+        }
         if yaw_at_reference < self.yaw_deadband_rad_s {
             return straight;
-        }
-        if stride >= self.max_forward_m_s() {
-            let top = self.max_forward_m_s() * walk_sign;
-            return Steering {
-                turn: self.turn_for(r, top),
-                stride_m_s: top,
-                stride_at_top: true,
-                turn_at_most: false,
-            };
         }
         Steering {
             turn: turn * r.signum() * walk_sign,

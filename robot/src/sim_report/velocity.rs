@@ -1,5 +1,5 @@
 //! Velocity drive in the gait report: the tracking matrix (trot, forward 0.1 to 0.5 m/s by yaw
-//! rate −0.5, 0, +0.5 rad/s, and a yaw-only run), judged on the plant's ground truth, and
+//! rate −0.5, −0.25, 0, +0.25, +0.5 rad/s, and a yaw-only run), judged on the plant's ground truth, and
 //! `sim-report --velocity-map`, which measures the map the velocity drive ships with.
 
 use super::rig::TickSample;
@@ -23,7 +23,7 @@ pub const BAR_FLOOR: f64 = 0.03;
 pub fn plan(base: RunSpec) -> Vec<RunSpec> {
     let mut targets = Vec::new();
     for forward_m_s in [0.1, 0.2, 0.3, 0.4, 0.5] {
-        for yaw_rate_rad_s in [-0.5, 0.0, 0.5] {
+        for yaw_rate_rad_s in [-0.5, -0.25, 0.0, 0.25, 0.5] {
             targets.push((forward_m_s, yaw_rate_rad_s));
         }
     }

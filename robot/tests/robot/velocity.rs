@@ -140,6 +140,11 @@ fn steering_solves_for_the_turn_whose_yaw_per_metre_is_the_one_asked() {
     assert_eq!(map.turning_stride_for(0.1), (2.0, 0.25));
     assert_eq!(map.turning_stride_for(-0.2), (2.0, -0.5));
     assert_eq!(map.turning_stride_for(0.4), map.stride_for(0.4));
+    // The dead band applies at the stride used: on the shipped map 0.3 rad/s at 0.5 m/s needs
+    // a stride past the top, where the yaw per reference stride is above the band.
+    let shipped = VelocityMap::new(&stoch_robot::core::config::default_trot_map()).expect("valid");
+    let s = shipped.steer(0.5, 0.3);
+    assert!(s.stride_at_top && s.turn > 0.3, "{s:?}");
     // Straight and non-finite.
     assert_eq!(map.steer(0.3, 0.0).turn, 0.0);
     assert_eq!(map.steer(f64::NAN, f64::NAN).stride_m_s, 0.0);
@@ -181,33 +186,47 @@ fn a_correction_below_zero_does_not_turn_a_yaw_only_command_round() {
 fn the_integrals_wait_for_the_walk_to_settle() {
     let cfg = config();
     let mut c = VelocityController::new(&cfg);
-    c.step(
-        Gait::Trot,
-        target(0.3, 0.2),
-        measured(0.0, 0.0),
-        false,
-        DT_S,
-    );
+    // A small error, so the correction stays inside the rate limits and only the delay holds
+    // the integrals.
+    let (wanted, reading) = (target(0.3, 0.2), measured(0.29, 0.19));
     let delay_ticks = (cfg.integral_delay_s / DT_S).round() as usize;
-    for _ in 0..delay_ticks - 1 {
-        c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
-        assert_eq!(c.state().integral, [0.0, 0.0]);
+    for start in 0..2 {
+        c.step(Gait::Trot, wanted, reading, false, DT_S);
+        for _ in 0..delay_ticks - 1 {
+            c.step(Gait::Trot, wanted, reading, true, DT_S);
+            assert_eq!(c.state().integral, [0.0, 0.0], "start {start}");
+        }
+        for _ in 0..10 {
+            c.step(Gait::Trot, wanted, reading, true, DT_S);
+        }
+        let [forward, yaw] = c.state().integral;
+        assert!(forward > 0.0 && yaw > 0.0, "start {start}: {:?}", c.state());
     }
-    for _ in 0..10 {
-        c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
-    }
-    let [forward, yaw] = c.state().integral;
-    assert!(forward > 0.0 && yaw > 0.0, "{:?}", c.state());
-    // Stopping and walking again waits again.
+}
+
+#[test]
+fn a_yaw_only_the_top_stride_can_give_blocks_the_forward_integral_both_ways() {
+    // The test map's largest yaw is 0.6 rad/s at its top stride; 2 rad/s needs more, so the
+    // stride is at its top (more forward cannot be had) and the turn at its largest (less
+    // cannot either).
+    let mut c = VelocityController::new(&config());
     c.step(
         Gait::Trot,
-        target(0.3, 0.2),
+        target(0.1, 2.0),
         measured(0.0, 0.0),
         false,
         DT_S,
     );
-    c.step(Gait::Trot, target(0.3, 0.2), measured(0.0, 0.0), true, DT_S);
-    assert_eq!(c.state().integral, [0.0, 0.0]);
+    for _ in 0..500 {
+        let step = c
+            .step(Gait::Trot, target(0.1, 2.0), measured(0.4, 0.6), true, DT_S)
+            .expect("a map");
+        assert_eq!(
+            step.blocked,
+            [stoch_robot::core::velocity::BLOCKED_BOTH_WAYS, 1.0]
+        );
+    }
+    assert_eq!(c.state().integral, [0.0, 0.0], "{:?}", c.state());
 }
 
 #[test]
@@ -537,9 +556,18 @@ proptest::proptest! {
         proptest::prop_assert!(s.turn.is_finite() && s.turn.abs() <= 1.0, "{s:?}");
         proptest::prop_assert!(s.stride_m_s.abs() <= map.max_forward_m_s() + 1e-12, "{s:?}");
         proptest::prop_assert!(s.stride_m_s == 0.0 || (s.stride_m_s < 0.0) == (forward < 0.0), "{s:?}");
-        let (f, a) = map.turning_stride_for(s.stride_m_s);
+        let (f, a) = if s.turn == 0.0 {
+            map.stride_for(s.stride_m_s)
+        } else {
+            map.turning_stride_for(s.stride_m_s)
+        };
         proptest::prop_assert!((0.5..=2.5).contains(&f) && a.abs() <= 1.0 + 1e-12, "{f} {a}");
         let c = s.turn.abs();
+        if c > 0.0 && s.stride_at_top && c < map.max_turn() {
+            // Saturated: the yaw is kept at the top stride.
+            let r = map.max_forward_m_s() * map.yaw_at_reference(c) / map.turn_reference_m_s();
+            proptest::prop_assert!((r - yaw.abs()).abs() < 1e-9, "{r} for {yaw}: {s:?}");
+        }
         if c > 0.0 && !s.stride_at_top && !s.turn_at_most {
             // forward = s·φ(c) and yaw = s·T(c)/v_ref, as asked.
             let v = s.stride_m_s.abs() * map.forward_scale_at(c);

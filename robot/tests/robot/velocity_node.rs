@@ -121,8 +121,8 @@ fn a_straight_velocity_command_is_tracked_on_the_physics_plant() {
 }
 
 /// A yaw-only command turns on the spot: the map's backward law steps the inner legs back.
-/// Before it, the same command walked forwards at 0.16 m/s (measured here: 0.451 rad/s and
-/// −0.008 m/s over the 4 s after a 3 s settle).
+/// Before it, the same command walked forwards at 0.16 m/s (measured here: 0.462 rad/s and
+/// −0.001 m/s over the 4 s after a 3 s settle).
 #[test]
 fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
     let config = RobotConfig::default();

@@ -184,6 +184,20 @@ impl VelocityMapConfig {
             f_hi,
             "Hz",
         )?;
+        let (first, last) = (
+            self.frequency_hz[0],
+            self.frequency_hz[self.frequency_hz.len() - 1],
+        );
+        if !(first..=last).contains(&self.turn_frequency_hz) {
+            return Err(ConfigError::invalid(
+                field("turn_frequency_hz"),
+                format!("{} Hz", self.turn_frequency_hz),
+                &format!(
+                    "a frequency inside frequency_hz's table ({first} to {last} Hz): slow turns \
+                     walk at it, at the speed the table gives there"
+                ),
+            ));
+        }
         column_pair(
             key,
             ("turn", &self.turn),
