@@ -444,6 +444,17 @@ fn a_map_that_is_not_monotone_is_refused_with_its_key() {
             && error.contains("turn (2)"),
         "{error}"
     );
+    let text =
+        "[control.velocity.maps.trot]\nfrequency_hz = [1.0, 2.0]\nforward_m_s = [0.2, 0.4]\n\
+                turn_frequency_hz = 2.5\nturn = [0.0, 1.0]\nyaw_rate_rad_s = [0.0, 0.6]\n";
+    let error = RobotConfig::from_toml(text)
+        .expect_err("outside the table")
+        .to_string();
+    assert!(
+        error.contains("control.velocity.maps.trot.turn_frequency_hz")
+            && error.contains("1 to 2 Hz"),
+        "{error}"
+    );
     let text = "[control.velocity]\nforward_kp = -1.0\n";
     let error = RobotConfig::from_toml(text)
         .expect_err("negative gain")
