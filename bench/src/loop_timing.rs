@@ -93,9 +93,10 @@ fn run_loop(rate_hz: f64, ticks: u64, priority: i32, closed_loop: bool) -> Resul
         },
         heartbeats: 1,
         operator_token: OperatorToken::Present,
+        // A turning command, so the drive's turn solve runs every tick (a straight one skips it).
         velocity: closed_loop.then_some(VelocityTarget {
-            forward_m_s: 0.3,
-            yaw_rate_rad_s: 0.0,
+            forward_m_s: 0.2,
+            yaw_rate_rad_s: 0.25,
         }),
         ..DesiredState::default()
     };

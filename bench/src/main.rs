@@ -57,7 +57,8 @@ pub struct BenchArgs {
     /// Fail when cyclictest is missing or fails.
     #[arg(long)]
     require_cyclictest: bool,
-    /// `loop`: walk in velocity drive with the attitude feedback on (the closed loop's cost).
+    /// `loop`: walk in velocity drive (0.2 m/s turning at 0.25 rad/s) with the attitude feedback
+    /// on (the closed loop's cost).
     #[arg(long)]
     closed_loop: bool,
     /// The Python interpreter for the numpy tick (default: $STOCH_BENCH_PYTHON,
