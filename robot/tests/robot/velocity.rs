@@ -4,7 +4,9 @@
 use stoch_protocol::Gait;
 use stoch_robot::config::RobotConfig;
 use stoch_robot::core::config::{VelocityConfig, VelocityMapConfig};
-use stoch_robot::core::velocity::{VelocityController, VelocityMeasurement, VelocityTarget};
+use stoch_robot::core::velocity::{
+    VelocityController, VelocityMeasurement, VelocityStep, VelocityTarget,
+};
 use stoch_robot::core::velocity_map::{GaitCommand, MonotoneTable, VelocityMap};
 
 const DT_S: f64 = 0.02;
@@ -55,6 +57,17 @@ fn measured(forward_m_s: f64, yaw_rate_rad_s: f64) -> VelocityMeasurement {
         forward_m_s,
         yaw_rate_rad_s,
     }
+}
+
+/// One trot tick of `c`: `wanted` against `reading`, walking or not.
+fn trot_tick(
+    c: &mut VelocityController,
+    wanted: VelocityTarget,
+    reading: VelocityMeasurement,
+    walking: bool,
+) -> VelocityStep {
+    c.step(Gait::Trot, wanted, reading, walking, DT_S)
+        .expect("trot has a map")
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -157,24 +170,10 @@ fn a_correction_below_zero_does_not_turn_a_yaw_only_command_round() {
         ..VelocityConfig::default()
     };
     let mut c = VelocityController::new(&cfg);
-    c.step(
-        Gait::Trot,
-        target(0.0, 0.3),
-        measured(0.0, 0.0),
-        false,
-        DT_S,
-    );
+    trot_tick(&mut c, target(0.0, 0.3), measured(0.0, 0.0), false);
     for _ in 0..500 {
         // The robot creeps forwards; the correction asks for less than nothing.
-        let step = c
-            .step(
-                Gait::Trot,
-                target(0.0, 0.3),
-                measured(0.05, 0.3),
-                true,
-                DT_S,
-            )
-            .expect("a map");
+        let step = trot_tick(&mut c, target(0.0, 0.3), measured(0.05, 0.3), true);
         assert!(step.command.amplitude > 0.0, "{step:?}");
         assert!(step.command.turn > 0.0, "{step:?}");
         assert_eq!(step.blocked[0], -1.0, "less forward cannot be had");
@@ -191,13 +190,13 @@ fn the_integrals_wait_for_the_walk_to_settle() {
     let (wanted, reading) = (target(0.3, 0.2), measured(0.29, 0.19));
     let delay_ticks = (cfg.integral_delay_s / DT_S).round() as usize;
     for start in 0..2 {
-        c.step(Gait::Trot, wanted, reading, false, DT_S);
+        trot_tick(&mut c, wanted, reading, false);
         for _ in 0..delay_ticks - 1 {
-            c.step(Gait::Trot, wanted, reading, true, DT_S);
+            trot_tick(&mut c, wanted, reading, true);
             assert_eq!(c.state().integral, [0.0, 0.0], "start {start}");
         }
         for _ in 0..10 {
-            c.step(Gait::Trot, wanted, reading, true, DT_S);
+            trot_tick(&mut c, wanted, reading, true);
         }
         let [forward, yaw] = c.state().integral;
         assert!(forward > 0.0 && yaw > 0.0, "start {start}: {:?}", c.state());
@@ -210,17 +209,9 @@ fn a_yaw_only_the_top_stride_can_give_blocks_the_forward_integral_both_ways() {
     // stride is at its top (more forward cannot be had) and the turn at its largest (less
     // cannot either).
     let mut c = VelocityController::new(&config());
-    c.step(
-        Gait::Trot,
-        target(0.1, 2.0),
-        measured(0.0, 0.0),
-        false,
-        DT_S,
-    );
+    trot_tick(&mut c, target(0.1, 2.0), measured(0.0, 0.0), false);
     for _ in 0..500 {
-        let step = c
-            .step(Gait::Trot, target(0.1, 2.0), measured(0.4, 0.6), true, DT_S)
-            .expect("a map");
+        let step = trot_tick(&mut c, target(0.1, 2.0), measured(0.4, 0.6), true);
         assert_eq!(
             step.blocked,
             [stoch_robot::core::velocity::BLOCKED_BOTH_WAYS, 1.0]

@@ -10,7 +10,7 @@ use stoch_robot::node::commands::NodeShared;
 use stoch_robot::runtime::control_loop::channels;
 use stoch_robot::runtime::record::LoopStatus;
 use stoch_robot::runtime::DesiredState;
-use stoch_robot::sim_report::SimRun;
+use stoch_robot::sim_report::{SimRun, TickSample};
 
 fn node() -> NodeShared {
     let (_loop_side, ends) = channels(DesiredState::default());
@@ -89,52 +89,17 @@ fn the_node_enters_and_leaves_velocity_drive_as_the_protocol_says() {
                 .starts_with("cmd/velocity: the bound gait has no velocity map")));
 }
 
-/// The default `cargo test` physics check: 0.3 m/s straight, 3 s settle, 4 s window, ground
-/// truth. The report's 8 s window is judged at max(10 %, 0.03 m/s); a window half as long is
-/// held to 0.04 m/s (the stride's sway averages out less).
-#[test]
-fn a_straight_velocity_command_is_tracked_on_the_physics_plant() {
+/// Walks the trot on the physics plant in velocity drive for `target`: 3 s to settle, then a
+/// 4 s window, `each` called on every tick of it. The ground truth's mean forward speed (in
+/// the body's own heading frame) and yaw rate over the window.
+fn walk_by_velocity(target: VelocityTarget, mut each: impl FnMut(&TickSample)) -> (f64, f64) {
     let config = RobotConfig::default();
     let mut sim = SimRun::new(&config).expect("the physics robot starts");
     sim.setpoints(Setpoints {
         gait: Gait::Trot,
         ..config.setpoints
     });
-    sim.velocity(Some(VelocityTarget {
-        forward_m_s: 0.3,
-        yaw_rate_rad_s: 0.0,
-    }));
-    assert!(sim.start_walking(), "walk mode reached");
-    assert!(sim.run_for(3.0, |_| {}));
-    let (mut forward_sum, mut n) = (0.0, 0.0);
-    assert!(sim.run_for(4.0, |s| {
-        // The body's velocity in its own heading frame.
-        let (sin, cos) = s.truth.yaw_rad.sin_cos();
-        let [vx, vy, _] = s.truth.velocity_m_s;
-        forward_sum += vx * cos + vy * sin;
-        n += 1.0;
-        assert_eq!(s.record.status.velocity.map(|v| v.forward_m_s), Some(0.3));
-    }));
-    let forward_m_s = forward_sum / n;
-    eprintln!("velocity 0.3 m/s: ground truth {forward_m_s:.3} m/s");
-    assert!((forward_m_s - 0.3).abs() < 0.04, "{forward_m_s:.3} m/s");
-}
-
-/// A yaw-only command turns on the spot: the map's backward law steps the inner legs back.
-/// Before it, the same command walked forwards at 0.16 m/s (measured here: 0.462 rad/s and
-/// −0.001 m/s over the 4 s after a 3 s settle).
-#[test]
-fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
-    let config = RobotConfig::default();
-    let mut sim = SimRun::new(&config).expect("the physics robot starts");
-    sim.setpoints(Setpoints {
-        gait: Gait::Trot,
-        ..config.setpoints
-    });
-    sim.velocity(Some(VelocityTarget {
-        forward_m_s: 0.0,
-        yaw_rate_rad_s: 0.5,
-    }));
+    sim.velocity(Some(target));
     assert!(sim.start_walking(), "walk mode reached");
     assert!(sim.run_for(3.0, |_| {}));
     let (mut forward_sum, mut yaw_sum, mut n) = (0.0, 0.0, 0.0);
@@ -144,8 +109,37 @@ fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
         forward_sum += vx * cos + vy * sin;
         yaw_sum += s.truth.yaw_rate_rad_s;
         n += 1.0;
+        each(s);
     }));
-    let (forward_m_s, yaw_rad_s) = (forward_sum / n, yaw_sum / n);
+    (forward_sum / n, yaw_sum / n)
+}
+
+/// The default `cargo test` physics check: 0.3 m/s straight, 3 s settle, 4 s window, ground
+/// truth. The report's 8 s window is judged at max(10 %, 0.03 m/s); a window half as long is
+/// held to 0.04 m/s (the stride's sway averages out less).
+#[test]
+fn a_straight_velocity_command_is_tracked_on_the_physics_plant() {
+    let target = VelocityTarget {
+        forward_m_s: 0.3,
+        yaw_rate_rad_s: 0.0,
+    };
+    let (forward_m_s, _) = walk_by_velocity(target, |s| {
+        assert_eq!(s.record.status.velocity.map(|v| v.forward_m_s), Some(0.3));
+    });
+    eprintln!("velocity 0.3 m/s: ground truth {forward_m_s:.3} m/s");
+    assert!((forward_m_s - 0.3).abs() < 0.04, "{forward_m_s:.3} m/s");
+}
+
+/// A yaw-only command turns on the spot: the map's backward law steps the inner legs back.
+/// Before it, the same command walked forwards at 0.16 m/s (measured here: 0.462 rad/s and
+/// −0.001 m/s over the 4 s after a 3 s settle).
+#[test]
+fn a_yaw_only_velocity_command_turns_on_the_spot_on_the_physics_plant() {
+    let target = VelocityTarget {
+        forward_m_s: 0.0,
+        yaw_rate_rad_s: 0.5,
+    };
+    let (forward_m_s, yaw_rad_s) = walk_by_velocity(target, |_| {});
     eprintln!("yaw only 0.5 rad/s: ground truth {forward_m_s:.3} m/s, {yaw_rad_s:.3} rad/s");
     assert!(yaw_rad_s > 0.35 && yaw_rad_s < 0.65, "{yaw_rad_s:.3} rad/s");
     assert!(forward_m_s.abs() < 0.04, "{forward_m_s:.3} m/s");
