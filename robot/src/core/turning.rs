@@ -9,11 +9,7 @@ use super::geometry::{Leg, LEG_COUNT};
 /// With `inner_side_backward` the inner side goes on to step backwards, down to α = −1,
 /// for turning on the spot.
 pub fn desired_alpha(turn: f64, inner_side_backward: bool) -> [f64; LEG_COUNT] {
-    let turn = if turn.is_finite() {
-        turn.clamp(-1.0, 1.0)
-    } else {
-        0.0
-    };
+    let turn = sanitised(turn);
     let inner = 1.0 - inner_stride_drop(turn, inner_side_backward);
     Leg::ALL.map(|leg| {
         let is_inner = if turn > 0.0 {
@@ -33,13 +29,18 @@ pub fn desired_alpha(turn: f64, inner_side_backward: bool) -> [f64; LEG_COUNT] {
 /// 1 stopped) or, with `inner_side_backward`, 2|turn| (up to 2, stepping fully backwards). What
 /// the odometry's slip table is keyed on, so one table serves both laws.
 pub fn inner_stride_drop(turn: f64, inner_side_backward: bool) -> f64 {
-    let turn = if turn.is_finite() {
+    let turn = sanitised(turn);
+    let inner_gain = if inner_side_backward { 2.0 } else { 1.0 };
+    inner_gain * turn.abs()
+}
+
+/// A turn command in [−1, 1]; a non-finite one counts as straight.
+fn sanitised(turn: f64) -> f64 {
+    if turn.is_finite() {
         turn.clamp(-1.0, 1.0)
     } else {
         0.0
-    };
-    let inner_gain = if inner_side_backward { 2.0 } else { 1.0 };
-    inner_gain * turn.abs()
+    }
 }
 
 /// The first-order filter α̇_t = a_t (α_t,d − α_t), integrated exactly.

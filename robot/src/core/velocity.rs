@@ -191,7 +191,7 @@ impl VelocityController {
         // The integrals wait while the walk settles: an error then says nothing about the map.
         // (Holding them also while the rate limits act froze them for good at 0.1 m/s, where
         // the filtered yaw swings more than the limits follow: 0.29 rad/s for 0.25.)
-        s.walking_s = (s.walking_s + dt_s).min(c.integral_delay_s.max(0.0) + 1.0);
+        s.walking_s = (s.walking_s + dt_s).min(c.integral_delay_s);
         if s.walking_s >= c.integral_delay_s {
             integrate(s, c, &step, error, target[1] == 0.0, dt_s);
         }

@@ -21,13 +21,10 @@ impl ControlLoop {
         dt_s: f64,
     ) -> (Setpoints, Option<VelocityTarget>) {
         let (setpoints, velocity) = self.velocity_setpoints(desired, dt_s);
-        let configured = self.controller.params().inner_side_backward;
-        let law = match velocity {
-            Some(_) => self
-                .velocity
-                .map(setpoints.gait)
-                .map_or(configured, |map| map.inner_side_backward()),
-            None => configured,
+        // `velocity` is only `Some` when the gait has a map.
+        let law = match velocity.and(self.velocity.map(setpoints.gait)) {
+            Some(map) => map.inner_side_backward(),
+            None => self.controller.params().inner_side_backward,
         };
         self.controller.set_inner_side_backward(law);
         (setpoints, velocity)
