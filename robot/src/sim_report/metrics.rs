@@ -43,6 +43,8 @@ pub struct Accumulator {
     slip_n: usize,
     saturated: usize,
     peak_speed: f64,
+    peak_tick_speed: f64,
+    previous_joint_rad: Option<[f64; JOINT_COUNT]>,
     peak_commanded_speed: f64,
     previous_commanded: Option<[f64; JOINT_COUNT]>,
     airborne_ticks: [usize; 4],
@@ -103,6 +105,9 @@ pub struct RunMetrics {
     /// Peak measured joint speed (the plant: impacts and gravity can drive a joint past the
     /// servo's no-load speed).
     pub peak_joint_speed_deg_s: f64,
+    /// Peak of each joint's mean speed over a tick (angle change over the tick's 20 ms): what
+    /// an encoder read once a tick sees, without the millisecond spikes of a foot strike.
+    pub peak_tick_joint_speed_deg_s: f64,
     /// Peak speed of the joint commands the loop's limiter let through (tick to tick): what the
     /// safety limiter bounds to the servo limit. The pulses round these to the PCA9685's counts
     /// (0.8 to 0.9° each), which can add up to one count per tick at the servo.
@@ -200,6 +205,13 @@ impl Accumulator {
             }
         }
         self.previous_commanded = Some(commanded);
+        if let Some(previous) = self.previous_joint_rad {
+            let dt_s = (s.time_s - last_time_s).max(1e-6);
+            for (now, before) in s.joint_rad.iter().zip(previous) {
+                self.peak_tick_speed = self.peak_tick_speed.max((now - before).abs() / dt_s);
+            }
+        }
+        self.previous_joint_rad = Some(s.joint_rad);
         self.previous_contact = truth.contacts;
         for joint in 0..JOINT_COUNT {
             self.saturated += usize::from(truth.saturated[joint]);
@@ -290,6 +302,7 @@ impl Accumulator {
             foot_slip_m_s: self.slip_sum / self.slip_n.max(1) as f64,
             torque_saturation: self.saturated as f64 / (n * JOINT_COUNT as f64),
             peak_joint_speed_deg_s: self.peak_speed.to_degrees(),
+            peak_tick_joint_speed_deg_s: self.peak_tick_speed.to_degrees(),
             peak_commanded_speed_deg_s: self.peak_commanded_speed.to_degrees(),
             tracking_rms_deg: (self.tracking_sq / self.tracking_n.max(1) as f64)
                 .sqrt()
@@ -304,4 +317,33 @@ impl Accumulator {
 /// up axis's world z is cos(roll)·cos(pitch), whatever the yaw.
 pub fn tilt_rad(roll_rad: f64, pitch_rad: f64) -> f64 {
     (roll_rad.cos() * pitch_rad.cos()).clamp(-1.0, 1.0).acos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(time_s: f64, joint_rad: [f64; JOINT_COUNT]) -> TickSample {
+        TickSample {
+            time_s,
+            joint_rad,
+            ..TickSample::default()
+        }
+    }
+
+    #[test]
+    fn tick_joint_speed_is_the_largest_angle_change_over_a_tick() {
+        let mut acc = Accumulator::new(2.0, 0.0, 3.5);
+        let mut joints = [0.0; JOINT_COUNT];
+        acc.add(&sample(0.00, joints));
+        joints[3] = -0.1;
+        acc.add(&sample(0.02, joints));
+        joints[3] = -0.14;
+        joints[6] = 0.05;
+        acc.add(&sample(0.04, joints));
+        let m = acc.finish();
+        assert!((m.peak_tick_joint_speed_deg_s - 5.0_f64.to_degrees()).abs() < 1e-9);
+        // The instantaneous speeds of these samples are all zero.
+        assert_eq!(m.peak_joint_speed_deg_s, 0.0);
+    }
 }
