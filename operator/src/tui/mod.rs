@@ -17,6 +17,12 @@ pub mod shell;
 pub mod velocity;
 pub mod velocity_panel;
 
+// The reducer's other parts, each an `impl App` of its own; `app` re-exports their public items.
+mod actions;
+mod event;
+mod selector;
+mod telemetry;
+
 use anyhow::{anyhow, Result};
 
 pub use app::{App, AppEvent, Effect};
