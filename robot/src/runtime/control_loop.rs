@@ -1,13 +1,15 @@
 //! One tick of the robot, in a fixed order: read sensors, take the latest setpoints, safety and
 //! watchdog, controller step, limits, write servos, push telemetry.
+//!
+//! This file holds the loop's state and the tick's order; each stage that reads the loop's
+//! private state lives in a child module beside it (included with `#[path]`), so the state
+//! stays private without widening its interface.
 
-use super::health::Histogram;
-use super::mailbox::{mailbox, DesiredState, MailboxReader, MailboxWriter};
 use super::mode_requests::{ModeRequestReader, TakenRequests};
-use super::record::{LoopStatus, TickRecord};
+use super::record::LoopStatus;
 use crate::core::attitude::AttitudeGains;
 use crate::core::odometry::{Odometry, StanceWindows, STOCH_HIP_SPACING_M};
-use crate::core::params::{ControlParams, ServoFrame};
+use crate::core::params::ControlParams;
 use crate::core::{Controller, LegJoints, LEG_COUNT};
 use crate::safety::modes::ModeInputs;
 use crate::safety::ramp::Pose;
@@ -17,7 +19,6 @@ use crate::safety::{
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
-use stoch_protocol::telemetry::{JointSample, LoopHealth};
 use stoch_protocol::Mode;
 
 // The flight recorder's capture: a child module so it can read the loop's private state.
@@ -32,64 +33,25 @@ mod attitude_tap;
 // Velocity drive's setpoints each tick: a child module for the same reason.
 #[path = "velocity_tap.rs"]
 mod velocity_tap;
+// The channels to the network side, made once at start-up.
+#[path = "loop_channels.rs"]
+mod loop_channels;
+// The tick's event buffer and its push into the event ring: a child module for the same reason.
+#[path = "loop_events.rs"]
+mod loop_events;
+// Loop timing statistics and the health report: a child module for the same reason.
+#[path = "loop_stats.rs"]
+mod loop_stats;
+// The limit gate and the servo write: a child module for the same reason.
+#[path = "servo_write.rs"]
+mod servo_write;
+// The tick's telemetry record: a child module for the same reason.
+#[path = "telemetry_push.rs"]
+mod telemetry_push;
 
-/// An event with the tick and time it happened at.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StampedEvent {
-    pub tick: u64,
-    pub stamp_ns: u64,
-    pub event: LoopEvent,
-}
-
-/// The loop's ends of its channels.
-pub struct LoopChannels {
-    pub mailbox: MailboxReader,
-    pub records: rtrb::Producer<TickRecord>,
-    pub events: rtrb::Producer<StampedEvent>,
-    pub shutdown: Arc<AtomicBool>,
-    /// Telemetry records dropped because the ring was full.
-    pub telemetry_drops: u64,
-    /// Loop events dropped: more in one tick than its buffer holds, or the event ring full.
-    pub dropped_events: u64,
-    /// The network thread to wake after pushing (unpark is a futex wake, no lock).
-    pub wake: Option<std::thread::Thread>,
-}
-
-/// The network side's ends.
-pub struct LoopEnds {
-    pub mailbox: MailboxWriter,
-    pub records: rtrb::Consumer<TickRecord>,
-    pub events: rtrb::Consumer<StampedEvent>,
-    pub shutdown: Arc<AtomicBool>,
-}
-
-/// Telemetry ring length: 5 s at 50 Hz, half a second at 1 kHz.
-pub const RECORD_RING: usize = 512;
-const EVENT_RING: usize = 256;
-
-/// Creates the channels between a loop and its network side.
-pub fn channels(initial: DesiredState) -> (LoopChannels, LoopEnds) {
-    let (mailbox_writer, mailbox_reader) = mailbox(initial);
-    let (record_tx, record_rx) = rtrb::RingBuffer::new(RECORD_RING);
-    let (event_tx, event_rx) = rtrb::RingBuffer::new(EVENT_RING);
-    let shutdown = Arc::new(AtomicBool::new(false));
-    let loop_side = LoopChannels {
-        mailbox: mailbox_reader,
-        records: record_tx,
-        events: event_tx,
-        shutdown: shutdown.clone(),
-        telemetry_drops: 0,
-        dropped_events: 0,
-        wake: None,
-    };
-    let net_side = LoopEnds {
-        mailbox: mailbox_writer,
-        records: record_rx,
-        events: event_rx,
-        shutdown,
-    };
-    (loop_side, net_side)
-}
+pub use loop_channels::{channels, LoopChannels, LoopEnds, StampedEvent, RECORD_RING};
+use loop_events::EventBuffer;
+pub use loop_stats::LoopStats;
 
 /// When a tick runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,45 +60,6 @@ pub struct TickTiming {
     pub now_ns: u64,
     /// Time since the previous tick's deadline, s (a period, or more after skipped ticks).
     pub dt_s: f64,
-}
-
-/// Events of one tick, gathered without allocating.
-struct EventBuffer {
-    events: [Option<LoopEvent>; 32],
-    len: usize,
-    /// Events that did not fit (counted in `dropped_events`).
-    overflow: u64,
-}
-
-impl EventBuffer {
-    fn new() -> Self {
-        EventBuffer {
-            events: [None; 32],
-            len: 0,
-            overflow: 0,
-        }
-    }
-
-    fn push(&mut self, event: LoopEvent) {
-        match self.events.get_mut(self.len) {
-            Some(slot) => {
-                *slot = Some(event);
-                self.len += 1;
-            }
-            None => self.overflow += 1,
-        }
-    }
-}
-
-/// Loop timing kept for `telemetry/loop` and the benchmark.
-#[derive(Clone, Debug, Default)]
-pub struct LoopStats {
-    pub lateness: Histogram,
-    pub compute: Histogram,
-    pub lateness_total: Histogram,
-    pub compute_total: Histogram,
-    pub overruns: u64,
-    pub missed_ticks: u64,
 }
 
 /// The robot's control loop.
@@ -350,223 +273,5 @@ impl ControlLoop {
             running,
         });
         running
-    }
-
-    /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
-    fn limit_gate(
-        &self,
-        target: &Pose,
-        measured: Option<Pose>,
-        dt_s: f64,
-    ) -> (Pose, [bool; JOINT_COUNT]) {
-        let limits = &self.controller.params().limits;
-        let previous = self.last_commanded.or(measured).unwrap_or(*target);
-        let mut flags = [false; JOINT_COUNT];
-        let pose = std::array::from_fn(|leg| {
-            let out = limits.apply(target[leg], previous[leg], dt_s);
-            let limited = out.joint_limited || out.rate_limited;
-            flags[2 * leg] = limited;
-            flags[2 * leg + 1] = limited;
-            out.joints
-        });
-        (pose, flags)
-    }
-
-    /// Pulses and counts for the commanded pose, computed once per tick: while walking and the
-    /// final gate left the controller's joints as they were, the controller's own counts.
-    fn servo_frame(&self, pose: &Pose) -> ServoFrame {
-        let out = self.controller.output();
-        let walking = self.modes.mode() == stoch_protocol::status::RobotMode::Walk;
-        if walking && out.legs.iter().zip(pose).all(|(l, p)| l.commanded == *p) {
-            ServoFrame {
-                pulses_us: out.pulses_us(),
-                counts: out.servo_counts(),
-            }
-        } else {
-            self.controller.params().servo_frame(pose)
-        }
-    }
-
-    /// Writes the servos (or relaxes them), retrying a failed transaction once; returns the
-    /// transactions that failed (0 to 2).
-    fn actuate(&mut self, frame: Option<&ServoFrame>, events: &mut EventBuffer) -> u8 {
-        let attempt = |hw: &mut Box<dyn RobotHardware>| match frame {
-            Some(f) => hw.write_servo_counts(&f.counts).is_ok(),
-            None => hw.relax().is_ok(),
-        };
-        let first_ok = attempt(&mut self.hardware);
-        let ok = first_ok || attempt(&mut self.hardware);
-        let attempts = if ok { 1 } else { 2 };
-        self.faults
-            .on_servo_write(attempts, ok, &mut |e| events.push(e));
-        u8::from(!first_ok) + u8::from(!ok)
-    }
-
-    fn push_record(
-        &mut self,
-        stamp_ns: u64,
-        actuation: Actuation,
-        commanded: Option<&Pose>,
-        servo_frame: Option<&ServoFrame>,
-        limited: &[bool; JOINT_COUNT],
-        status: LoopStatus,
-    ) {
-        let mut record = TickRecord {
-            tick: self.tick,
-            stamp_ns,
-            status,
-            ..TickRecord::default()
-        };
-        self.fill_joints(&mut record, actuation, commanded, servo_frame, limited);
-        self.fill_cpg(&mut record);
-        record.cpg.command_seq = status.command_seq;
-        record.cpg.command_received_ns = status.command_received_ns;
-        self.fill_sensors(&mut record);
-        record.odometry =
-            super::record::odometry_frame(self.tick, stamp_ns, self.odometry.estimate());
-        record.body = self
-            .hardware
-            .ground_truth()
-            .map(|truth| super::record::body_frame(self.tick, stamp_ns, &truth));
-        if self.tick.is_multiple_of(self.health_every_ticks) {
-            record.health = Some(self.health(stamp_ns));
-        }
-        if self.channels.records.push(record).is_err() {
-            self.channels.telemetry_drops += 1;
-        }
-    }
-
-    fn fill_joints(
-        &self,
-        record: &mut TickRecord,
-        actuation: Actuation,
-        commanded: Option<&Pose>,
-        servo_frame: Option<&ServoFrame>,
-        limited: &[bool; JOINT_COUNT],
-    ) {
-        let target = match actuation {
-            Actuation::Pose(pose) => Some(flatten(&pose)),
-            Actuation::Off => None,
-        };
-        let commanded = commanded.map(flatten);
-        record.joints.tick = self.tick;
-        record.joints.stamp_ns = record.stamp_ns;
-        for (j, sample) in record.joints.joints.iter_mut().enumerate() {
-            let measured_rad = self.readings.joints[j].angle_rad;
-            let commanded_rad = commanded.map_or(measured_rad, |c| c[j]);
-            *sample = JointSample {
-                target_rad: target.map_or(measured_rad, |t| t[j]),
-                commanded_rad,
-                measured_rad,
-                pulse_us: servo_frame.map_or(0.0, |f| f.pulses_us[j]),
-                limited: limited[j],
-            };
-        }
-    }
-
-    /// The CPG's state while walking: the filtered feet (what IK got) and the basis targets.
-    /// Outside walk the CPG does not run: ω and ω_d are 0, phases and offsets are where it will
-    /// resume, and both foot fields are where the feet are now (the commanded pose, or the
-    /// measured one when relaxed), so no client plots a stale gait as if it were live.
-    fn fill_cpg(&self, record: &mut TickRecord) {
-        let out = self.controller.output();
-        let cpg = &mut record.cpg;
-        cpg.tick = self.tick;
-        cpg.stamp_ns = record.stamp_ns;
-        cpg.gait = out.setpoints.gait;
-        let walking = self.modes.mode() == stoch_protocol::status::RobotMode::Walk;
-        cpg.omega_rad_s = if walking { out.omega_rad_s } else { 0.0 };
-        cpg.omega_desired_rad_s = if walking {
-            out.omega_desired_rad_s
-        } else {
-            0.0
-        };
-        cpg.amplitude = out.setpoints.amplitude;
-        cpg.attitude_correction_m = if walking {
-            self.attitude_correction_m
-        } else {
-            [0.0; LEG_COUNT]
-        };
-        let kin = &self.controller.params().kinematics;
-        let pose_now = self
-            .last_commanded
-            .or_else(|| measured_pose(&self.readings));
-        for (leg, l) in out.legs.iter().enumerate().take(LEG_COUNT) {
-            cpg.phase_rad[leg] = l.phase_rad;
-            cpg.offset_rad[leg] = l.offset_rad;
-            cpg.turn_alpha[leg] = l.turn_alpha;
-            let (foot, target) = match (walking, pose_now) {
-                (true, _) | (false, None) => (l.filtered_foot, l.desired_foot),
-                (false, Some(pose)) => {
-                    let now = kin.forward(pose[leg]);
-                    (now, now)
-                }
-            };
-            cpg.foot_x_m[leg] = foot.x_m;
-            cpg.foot_y_m[leg] = foot.y_m;
-            cpg.foot_target_x_m[leg] = target.x_m;
-            cpg.foot_target_y_m[leg] = target.y_m;
-            cpg.reach_clamped[leg] = walking && l.flags.reach_clamped;
-            cpg.speed_scaled[leg] = walking && l.flags.speed_scaled;
-        }
-    }
-
-    fn fill_sensors(&self, record: &mut TickRecord) {
-        let imu = &self.readings.imu;
-        let frame = &mut record.imu;
-        frame.tick = self.tick;
-        frame.stamp_ns = record.stamp_ns;
-        frame.accel_m_s2 = imu.accel_mps2;
-        frame.gyro_rad_s = imu.gyro_rad_s;
-        frame.mag_ut = imu.mag_ut;
-        frame.roll_rad = imu.roll_rad;
-        frame.pitch_rad = imu.pitch_rad;
-        frame.yaw_rad = imu.yaw_rad;
-        frame.valid = imu.valid;
-        record.limits.tick = self.tick;
-        record.limits.stamp_ns = record.stamp_ns;
-        for (j, limit) in self.readings.limits.iter().enumerate() {
-            record.limits.pressed[j] = limit.pressed;
-            record.limits.voltage_v[j] = limit.voltage_v;
-        }
-    }
-
-    /// Loop health over the window since the last report; clears the window.
-    fn health(&mut self, stamp_ns: u64) -> LoopHealth {
-        let s = &mut self.stats;
-        let health = LoopHealth {
-            tick: self.tick,
-            stamp_ns,
-            rate_hz: self.rate_hz,
-            lateness_p50_us: s.lateness.quantile_us(0.5),
-            lateness_p99_us: s.lateness.quantile_us(0.99),
-            lateness_max_us: s.lateness.max_us(),
-            compute_p50_us: s.compute.quantile_us(0.5),
-            compute_p99_us: s.compute.quantile_us(0.99),
-            compute_max_us: s.compute.max_us(),
-            ticks: self.tick,
-            overruns: s.overruns,
-            missed_ticks: s.missed_ticks,
-            i2c_errors: self.faults.i2c_errors,
-            spi_errors: self.faults.spi_errors,
-            telemetry_drops: self.channels.telemetry_drops,
-        };
-        s.lateness.clear();
-        s.compute.clear();
-        health
-    }
-
-    fn push_events(&mut self, stamp_ns: u64, events: &EventBuffer) {
-        self.channels.dropped_events += events.overflow;
-        for event in events.events[..events.len].iter().flatten() {
-            let stamped = StampedEvent {
-                tick: self.tick,
-                stamp_ns,
-                event: *event,
-            };
-            if self.channels.events.push(stamped).is_err() {
-                self.channels.dropped_events += 1;
-            }
-        }
     }
 }

@@ -1,0 +1,61 @@
+//! The tick's output stage: the final limit gate on whatever pose the mode asked for, the
+//! servo frame for the gated pose, and the servo write with its one retry. A child module of
+//! `control_loop`, so it reads the loop's private state without widening its interface.
+//! Nothing here allocates.
+
+use super::{ControlLoop, EventBuffer};
+use crate::core::params::ServoFrame;
+use crate::safety::ramp::Pose;
+use stoch_hardware::{RobotHardware, JOINT_COUNT};
+
+impl ControlLoop {
+    /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
+    pub(super) fn limit_gate(
+        &self,
+        target: &Pose,
+        measured: Option<Pose>,
+        dt_s: f64,
+    ) -> (Pose, [bool; JOINT_COUNT]) {
+        let limits = &self.controller.params().limits;
+        let previous = self.last_commanded.or(measured).unwrap_or(*target);
+        let mut flags = [false; JOINT_COUNT];
+        let pose = std::array::from_fn(|leg| {
+            let out = limits.apply(target[leg], previous[leg], dt_s);
+            let limited = out.joint_limited || out.rate_limited;
+            flags[2 * leg] = limited;
+            flags[2 * leg + 1] = limited;
+            out.joints
+        });
+        (pose, flags)
+    }
+
+    /// Pulses and counts for the commanded pose, computed once per tick: while walking and the
+    /// final gate left the controller's joints as they were, the controller's own counts.
+    pub(super) fn servo_frame(&self, pose: &Pose) -> ServoFrame {
+        let out = self.controller.output();
+        let walking = self.modes.mode() == stoch_protocol::status::RobotMode::Walk;
+        if walking && out.legs.iter().zip(pose).all(|(l, p)| l.commanded == *p) {
+            ServoFrame {
+                pulses_us: out.pulses_us(),
+                counts: out.servo_counts(),
+            }
+        } else {
+            self.controller.params().servo_frame(pose)
+        }
+    }
+
+    /// Writes the servos (or relaxes them), retrying a failed transaction once; returns the
+    /// transactions that failed (0 to 2).
+    pub(super) fn actuate(&mut self, frame: Option<&ServoFrame>, events: &mut EventBuffer) -> u8 {
+        let attempt = |hw: &mut Box<dyn RobotHardware>| match frame {
+            Some(f) => hw.write_servo_counts(&f.counts).is_ok(),
+            None => hw.relax().is_ok(),
+        };
+        let first_ok = attempt(&mut self.hardware);
+        let ok = first_ok || attempt(&mut self.hardware);
+        let attempts = if ok { 1 } else { 2 };
+        self.faults
+            .on_servo_write(attempts, ok, &mut |e| events.push(e));
+        u8::from(!first_ok) + u8::from(!ok)
+    }
+}
