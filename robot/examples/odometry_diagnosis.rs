@@ -3,7 +3,10 @@
 //! foot contacts and true foot velocities.
 //!
 //! `cargo run --release -p stoch-robot --example odometry_diagnosis -- GAIT FREQUENCY_HZ
-//! [AMPLITUDE] [TURN] [SECONDS]`
+//! [AMPLITUDE] [TURN] [SECONDS] [CONFIG]`
+//!
+//! CONFIG is a robot config file (default: the built-in defaults), for example one with
+//! `[control.attitude] enabled = true` to see what the feedback does to the estimate.
 //!
 //! A leg the estimator counts contributes `−ṗ − ω × p`, which is the trunk's velocity minus the
 //! world velocity of the foot point it tracks (the IK foot point, fixed on the shank). So each
@@ -132,7 +135,10 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let amplitude: f64 = arg(3, 1.0);
     let turn: f64 = arg(4, 0.0);
     let seconds: f64 = arg(5, 10.0);
-    let config = RobotConfig::default();
+    let config = match std::env::args().nth(6) {
+        Some(path) => RobotConfig::load(std::path::Path::new(&path))?,
+        None => RobotConfig::default(),
+    };
     let [dx, dy] = config.hardware.sim.physics.hip_spacing_m;
     let side = [1.0, -1.0, 1.0, -1.0];
     let end = [1.0, 1.0, -1.0, -1.0];
