@@ -19,6 +19,10 @@ pub const BAR_FRACTION: f64 = 0.10;
 /// ... or under this (m/s forward, rad/s yaw), whichever is larger.
 pub const BAR_FLOOR: f64 = 0.03;
 
+/// The turn law the map is measured under and written with: the backward one, where turn 0.5
+/// stops the inner side and 1 steps it fully backwards (turning on the spot).
+const MAP_INNER_SIDE_BACKWARD: bool = true;
+
 /// The matrix's runs, from the report's base spec.
 pub fn plan(base: RunSpec) -> Vec<RunSpec> {
     let mut targets = Vec::new();
@@ -196,9 +200,8 @@ pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
         .iter()
         .find(|p| p.0 == turn_frequency_hz)
         .map_or(f64::NAN, |p| p.1);
-    // Under the backward law: turn 0.5 stops the inner side, 1 steps it fully backwards.
     let mut turning = config.clone();
-    turning.control.turning.inner_side_backward = true;
+    turning.control.turning.inner_side_backward = MAP_INNER_SIDE_BACKWARD;
     let mut yaw = vec![(0.0, 0.0)];
     let mut forward = vec![(0.0, straight_m_s)];
     for turn in [
@@ -235,7 +238,7 @@ pub fn map_toml(config: &RobotConfig, source: &str) -> anyhow::Result<String> {
     };
     Ok(format!(
         "[control.velocity.maps.trot]\nsource = \"{source}\"\nfrequency_hz = [{}]\nforward_m_s = [{}]\n\
-         turn_frequency_hz = {turn_frequency_hz:.1}\ninner_side_backward = true\nturn = [{}]\n\
+         turn_frequency_hz = {turn_frequency_hz:.1}\ninner_side_backward = {MAP_INNER_SIDE_BACKWARD}\nturn = [{}]\n\
          yaw_rate_rad_s = [{}]\nturn_forward_scale = [{}]\n",
         column(&speed, |p| p.0, 2),
         column(&speed, |p| p.1, 3),
