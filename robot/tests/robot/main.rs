@@ -28,6 +28,7 @@ mod recorder_triggers;
 mod safety_properties;
 mod tick_allocations;
 mod velocity;
+mod velocity_map;
 mod velocity_node;
 mod zenoh_node;
 mod zenoh_support;
