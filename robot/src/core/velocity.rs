@@ -26,9 +26,42 @@ use super::controller::MAX_DT_S;
 use super::velocity_map::{GaitCommand, VelocityMap};
 use stoch_protocol::Gait;
 
-/// [`VelocityStep::blocked`] for an axis the map cannot act on at all (forward with the stride
-/// at its top and the turn at its largest: neither more nor less forward speed can be had).
-pub const BLOCKED_BOTH_WAYS: f64 = 2.0;
+/// Which way, if any, the map cannot follow an axis's correction this tick (it is saturated
+/// there), so the integral must not grow that way (anti-windup).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Blocked {
+    /// The map can give more and less.
+    #[default]
+    Free,
+    /// More cannot be had (a positive error is blocked).
+    More,
+    /// Less cannot be had (a negative error is blocked).
+    Less,
+    /// Neither (forward with the stride at its top and the turn at its largest).
+    BothWays,
+}
+
+impl Blocked {
+    /// Blocked the way of `sign`'s sign: [`Blocked::More`] for a positive one, else
+    /// [`Blocked::Less`].
+    fn toward(sign: f64) -> Blocked {
+        if sign > 0.0 {
+            Blocked::More
+        } else {
+            Blocked::Less
+        }
+    }
+
+    /// Whether an error of `error`'s sign may grow the integral.
+    fn lets(self, error: f64) -> bool {
+        match self {
+            Blocked::Free => true,
+            Blocked::More => error <= 0.0,
+            Blocked::Less => error >= 0.0,
+            Blocked::BothWays => false,
+        }
+    }
+}
 
 /// What velocity drive is asked to track: the validated `cmd/velocity` itself.
 pub type VelocityTarget = stoch_protocol::VelocityCommand;
@@ -59,10 +92,9 @@ pub struct VelocityStep {
     pub command: GaitCommand,
     /// What was asked of the map (feedforward plus correction): m/s and rad/s.
     pub asked: [f64; 2],
-    /// Per axis, the sign of an error the map cannot act on (saturated that way), 0 if it
-    /// can act both ways, or [`BLOCKED_BOTH_WAYS`]: the integral does not grow the blocked
-    /// way (anti-windup).
-    pub blocked: [f64; 2],
+    /// Per axis (forward, yaw), which way the map cannot act on (saturated that way): the
+    /// integral does not grow the blocked way (anti-windup).
+    pub blocked: [Blocked; 2],
 }
 
 /// The velocity controller: gains resolved from `[control.velocity]`, one map per gait.
@@ -226,16 +258,16 @@ fn command_for(map: &VelocityMap, asked: [f64; 2], commanded_m_s: f64) -> Veloci
     };
     let slowest = steering.turn_at_most || along < 0.0;
     let forward_blocked = match (steering.stride_at_top, slowest) {
-        (true, true) => BLOCKED_BOTH_WAYS,
-        (true, false) => direction,
-        (false, true) => -direction,
-        (false, false) => 0.0,
+        (true, true) => Blocked::BothWays,
+        (true, false) => Blocked::toward(direction),
+        (false, true) => Blocked::toward(-direction),
+        (false, false) => Blocked::Free,
     };
     let yaw_blocked =
         if yaw != 0.0 && steering.stride_at_top && steering.turn.abs() >= map.max_turn() {
-            yaw.signum()
+            Blocked::toward(yaw)
         } else {
-            0.0
+            Blocked::Free
         };
     VelocityStep {
         command: GaitCommand {
@@ -264,10 +296,28 @@ fn integrate(
         if k == 1 && straight {
             continue;
         }
-        let blocked = step.blocked[k];
-        let free = blocked == 0.0 || (blocked != BLOCKED_BOTH_WAYS && error[k].signum() != blocked);
-        if free {
+        if step.blocked[k].lets(error[k]) {
             s.integral[k] = (s.integral[k] + ki[k] * error[k] * dt_s).clamp(-clamp[k], clamp[k]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Blocked;
+
+    #[test]
+    fn a_blocked_way_stops_only_errors_that_way() {
+        for (blocked, positive, negative) in [
+            (Blocked::Free, true, true),
+            (Blocked::More, false, true),
+            (Blocked::Less, true, false),
+            (Blocked::BothWays, false, false),
+        ] {
+            assert_eq!(blocked.lets(0.2), positive, "{blocked:?} on +0.2");
+            assert_eq!(blocked.lets(-0.2), negative, "{blocked:?} on -0.2");
+        }
+        assert_eq!(Blocked::toward(1.0), Blocked::More);
+        assert_eq!(Blocked::toward(-1.0), Blocked::Less);
     }
 }

@@ -6,7 +6,7 @@ use crate::velocity_map::{close, spin_map, test_map};
 use stoch_protocol::Gait;
 use stoch_robot::core::config::VelocityConfig;
 use stoch_robot::core::velocity::{
-    VelocityController, VelocityMeasurement, VelocityStep, VelocityTarget,
+    Blocked, VelocityController, VelocityMeasurement, VelocityStep, VelocityTarget,
 };
 use stoch_robot::core::velocity_map::{GaitCommand, VelocityMap};
 
@@ -57,7 +57,7 @@ fn a_correction_below_zero_does_not_turn_a_yaw_only_command_round() {
         let step = trot_tick(&mut c, target(0.0, 0.3), measured(0.05, 0.3), true);
         assert!(step.command.amplitude > 0.0, "{step:?}");
         assert!(step.command.turn > 0.0, "{step:?}");
-        assert_eq!(step.blocked[0], -1.0, "less forward cannot be had");
+        assert_eq!(step.blocked[0], Blocked::Less, "less forward cannot be had");
     }
     assert!(c.state().integral[0] >= 0.0, "{:?}", c.state());
 }
@@ -93,10 +93,7 @@ fn a_yaw_only_the_top_stride_can_give_blocks_the_forward_integral_both_ways() {
     trot_tick(&mut c, target(0.1, 2.0), measured(0.0, 0.0), false);
     for _ in 0..500 {
         let step = trot_tick(&mut c, target(0.1, 2.0), measured(0.4, 0.6), true);
-        assert_eq!(
-            step.blocked,
-            [stoch_robot::core::velocity::BLOCKED_BOTH_WAYS, 1.0]
-        );
+        assert_eq!(step.blocked, [Blocked::BothWays, Blocked::More]);
     }
     assert_eq!(c.state().integral, [0.0, 0.0], "{:?}", c.state());
 }
@@ -210,7 +207,7 @@ fn the_integral_is_clamped_and_does_not_wind_up_against_saturation() {
         let step = c
             .step(Gait::Trot, target(0.4, 0.0), measured(0.2, 0.0), true, DT_S)
             .expect("a map");
-        assert_eq!(step.blocked[0], 1.0);
+        assert_eq!(step.blocked[0], Blocked::More);
     }
     assert_eq!(c.state().integral[0], 0.0);
     // ... and it unwinds at once when the robot is too fast.
@@ -280,7 +277,7 @@ fn a_yaw_only_command_keeps_the_stride_the_turn_needs() {
     assert!(close(step.command.amplitude, 0.5));
     assert!(close(step.command.turn, 1.0));
     // Less forward cannot be had; more yaw can, with a longer stride.
-    assert_eq!(step.blocked, [-1.0, 0.0]);
+    assert_eq!(step.blocked, [Blocked::Less, Blocked::Free]);
 }
 
 #[test]
