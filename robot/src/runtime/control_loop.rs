@@ -5,6 +5,7 @@
 //! private state lives in a child module beside it (included with `#[path]`), so the state
 //! stays private without widening its interface.
 
+use super::mailbox::DesiredState;
 use super::mode_requests::{ModeRequestReader, TakenRequests};
 use super::record::LoopStatus;
 use crate::core::attitude::AttitudeGains;
@@ -19,6 +20,7 @@ use crate::safety::{
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use stoch_hardware::{RobotHardware, SensorReadings, JOINT_COUNT};
+use stoch_protocol::status::Watchdog;
 use stoch_protocol::Mode;
 
 // The flight recorder's capture: a child module so it can read the loop's private state.
@@ -180,23 +182,8 @@ impl ControlLoop {
 
         let desired = self.channels.mailbox.latest();
         let (setpoints, velocity) = self.drive_setpoints(&desired, timing.dt_s);
-        let mut requests = self.mode_requests.take(&desired.mode_requests);
-        if requests.is_empty() {
-            if let Some(start) = self.modes.take_start_request() {
-                requests = TakenRequests::one(start);
-            }
-        }
-
-        let watchdog_before = self.watchdog.state();
-        let watchdog = self
-            .watchdog
-            .update(now_s, desired.heartbeats, desired.operator_token);
-        if watchdog != watchdog_before {
-            events.push(LoopEvent::Watchdog {
-                from: watchdog_before,
-                to: watchdog,
-            });
-        }
+        let requests = self.take_requests(&desired);
+        let watchdog = self.update_watchdog(now_s, &desired, &mut events);
         let measured = measured_pose(&self.readings);
         let inputs = ModeInputs {
             now_s,
@@ -213,13 +200,7 @@ impl ControlLoop {
             .modes
             .tick(&inputs, &mut self.controller, &mut |e| events.push(e));
 
-        let (commanded, limited) = match actuation {
-            Actuation::Off => (None, [false; JOINT_COUNT]),
-            Actuation::Pose(target) => {
-                let (pose, limited) = self.limit_gate(&target, measured, timing.dt_s);
-                (Some(pose), limited)
-            }
-        };
+        let (commanded, limited) = self.gate(actuation, measured, timing.dt_s);
         let servo_frame = commanded.as_ref().map(|pose| self.servo_frame(pose));
         let servo_write_failures = self.actuate(servo_frame.as_ref(), &mut events);
         let commanded_flat = commanded.as_ref().map(flatten);
@@ -232,19 +213,7 @@ impl ControlLoop {
         self.hardware.advance_simulation(timing.dt_s);
         self.last_commanded = commanded;
 
-        let status = LoopStatus {
-            mode: self.modes.mode(),
-            estop_latched: self.modes.estop_latched(),
-            setpoints: desired.setpoints,
-            applied: self.modes.applied(),
-            faults: self.faults.active(),
-            watchdog,
-            command_seq: desired.command_seq,
-            command_received_ns: desired.command_received_ns,
-            holder_epoch: desired.holder_epoch,
-            dropped_events: self.channels.dropped_events + events.overflow,
-            velocity,
-        };
+        let status = self.loop_status(&desired, watchdog, velocity, events.overflow);
         self.push_record(
             timing.now_ns,
             actuation,
@@ -273,5 +242,80 @@ impl ControlLoop {
             running,
         });
         running
+    }
+}
+
+/// The tick's stages that only read or update the loop's own state, in the order `tick` calls
+/// them.
+impl ControlLoop {
+    /// This tick's mode requests: the operators' new ones, else a pending start request of the
+    /// mode machine's own (a walk asked for while standing up).
+    fn take_requests(&mut self, desired: &DesiredState) -> TakenRequests {
+        let requests = self.mode_requests.take(&desired.mode_requests);
+        if requests.is_empty() {
+            if let Some(start) = self.modes.take_start_request() {
+                return TakenRequests::one(start);
+            }
+        }
+        requests
+    }
+
+    /// The operator watchdog on this tick's heartbeats; a change of its state is an event.
+    fn update_watchdog(
+        &mut self,
+        now_s: f64,
+        desired: &DesiredState,
+        events: &mut EventBuffer,
+    ) -> Watchdog {
+        let before = self.watchdog.state();
+        let watchdog = self
+            .watchdog
+            .update(now_s, desired.heartbeats, desired.operator_token);
+        if watchdog != before {
+            events.push(LoopEvent::Watchdog {
+                from: before,
+                to: watchdog,
+            });
+        }
+        watchdog
+    }
+
+    /// The pose the servos get (none: limp) and which joints the final limit gate changed.
+    fn gate(
+        &self,
+        actuation: Actuation,
+        measured: Option<Pose>,
+        dt_s: f64,
+    ) -> (Option<Pose>, [bool; JOINT_COUNT]) {
+        match actuation {
+            Actuation::Off => (None, [false; JOINT_COUNT]),
+            Actuation::Pose(target) => {
+                let (pose, limited) = self.limit_gate(&target, measured, dt_s);
+                (Some(pose), limited)
+            }
+        }
+    }
+
+    /// The status this tick publishes.
+    fn loop_status(
+        &self,
+        desired: &DesiredState,
+        watchdog: Watchdog,
+        velocity: Option<crate::core::velocity::VelocityTarget>,
+        overflowed_events: u64,
+    ) -> LoopStatus {
+        LoopStatus {
+            mode: self.modes.mode(),
+            estop_latched: self.modes.estop_latched(),
+            setpoints: desired.setpoints,
+            applied: self.modes.applied(),
+            faults: self.faults.active(),
+            watchdog,
+            command_seq: desired.command_seq,
+            command_received_ns: desired.command_received_ns,
+            holder_epoch: desired.holder_epoch,
+            dropped_events: self.channels.dropped_events + overflowed_events,
+            velocity,
+        }
     }
 }
