@@ -4,16 +4,20 @@
 //! The merge happens under a mutex that only network threads take; the loop reads the result
 //! from the wait-free mailbox, so a slow or hostile sender can never stall a tick.
 //!
-//! The state they merge into is [`NodeState`] (`state.rs`); the authority commands (heartbeats
-//! and `cmd/take-control`) change who holds control in `control_handover.rs`.
+//! The state they merge into is [`NodeState`] (`commands/state.rs`); the authority commands (heartbeats
+//! and `cmd/take-control`) change who holds control in `commands/control_handover.rs`.
 
 use super::authority;
 use crate::runtime::clock::monotonic_now_ns;
 use stoch_protocol::status::{Event, EventKind, RejectReason};
 use stoch_protocol::{decode_command_at, decode_sender, Command, CommandError, Gait};
 
+// Children of `commands`, so what they share with it (`pub(super)`) stays inside it.
+mod control_handover;
+mod state;
+
 pub use super::operators::MAX_OPERATORS;
-pub use super::state::{AuthorityKey, NodeShared, NodeState};
+pub use state::{AuthorityKey, NodeShared, NodeState};
 
 impl NodeShared {
     /// Handles one command sample without an attachment (an anonymous sender).

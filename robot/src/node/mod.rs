@@ -12,14 +12,12 @@
 pub mod authority;
 pub mod command_subscribers;
 pub mod commands;
-mod control_handover;
 pub mod events;
 pub mod operators;
 pub mod publisher;
 pub mod queryable;
 pub mod rejections;
 pub mod settings;
-mod state;
 
 pub use settings::{ZenohMode, ZenohSettings};
 

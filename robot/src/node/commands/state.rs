@@ -4,12 +4,12 @@
 //!
 //! Only network threads take that mutex; the loop reads the merged result from the wait-free
 //! mailbox, so a slow or hostile sender can never stall a tick. Commands are handled in
-//! [`super::commands`], changes of who holds control in `control_handover.rs`.
+//! [`super`] (`commands.rs`), changes of who holds control in `control_handover.rs`.
 
-use super::authority::Control;
-use super::events::fault_of;
-use super::operators::OperatorTable;
-use super::rejections::RejectionLimiter;
+use crate::node::authority::Control;
+use crate::node::events::fault_of;
+use crate::node::operators::OperatorTable;
+use crate::node::rejections::RejectionLimiter;
 use crate::runtime::clock::monotonic_now_ns;
 use crate::runtime::mailbox::{DesiredState, MailboxWriter};
 use crate::runtime::record::LoopStatus;
@@ -86,7 +86,7 @@ impl NodeShared {
         self.lock().velocity_gaits = velocity_gaits(config);
     }
 
-    pub(super) fn set_wake(&self, thread: std::thread::Thread) {
+    pub(in crate::node) fn set_wake(&self, thread: std::thread::Thread) {
         let _ = self.wake.set(thread);
     }
 
@@ -153,7 +153,7 @@ impl NodeState {
         (status, key)
     }
 
-    /// How many operators are tracked (bounded by [`MAX_OPERATORS`](super::operators::MAX_OPERATORS)).
+    /// How many operators are tracked (bounded by [`MAX_OPERATORS`](crate::node::operators::MAX_OPERATORS)).
     pub fn tracked_operators(&self) -> usize {
         self.operators.len()
     }

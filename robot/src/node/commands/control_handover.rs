@@ -4,9 +4,9 @@
 //! an event for the publisher and, when the loop must know, a new desired state in the
 //! mailbox. All of it runs on network threads under the node's mutex, never on the loop.
 
-use super::authority;
-use super::operators::Beat;
 use super::state::{NodeShared, NodeState};
+use crate::node::authority;
+use crate::node::operators::Beat;
 use crate::runtime::record::LoopStatus;
 use crate::safety::OperatorToken;
 use stoch_protocol::status::{
