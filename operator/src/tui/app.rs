@@ -3,9 +3,10 @@
 //! Time is injected: every event carries the dashboard clock (time since it started), so the
 //! reducer and the rendering are deterministic and testable.
 //!
-//! The reducer's parts live beside this file, each an `impl App` of its own: the events and
-//! effects in `event.rs`, keys and commands in `actions.rs`, what the robots send in
-//! `telemetry.rs`, the robot list in `selector.rs`, the event loop's turn in `drive.rs`.
+//! The reducer's parts are each an `impl App` of their own: keys and commands in
+//! `app/actions.rs`, what the robots send in `app/telemetry.rs`, the robot list in
+//! `app/selector.rs`; beside this file, the events and effects in `event.rs` and the event
+//! loop's turn in `drive.rs`.
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -13,7 +14,12 @@ use std::time::Duration;
 use stoch_protocol::{CpgFrame, ImuFrame, JointsFrame, LimitsFrame, LoopHealth, Mode};
 use stoch_protocol::{OdometryFrame, Setpoints, Status};
 
-pub use super::actions::describe;
+// The reducer's other parts, each an `impl App` of its own: children of `app`, so what they
+// share with it (`pub(super)`) stays inside it.
+mod actions;
+mod selector;
+mod telemetry;
+
 use super::authority::Control;
 use super::body::BodyView;
 pub use super::event::{AppEvent, Effect, LogLine, LogSource};
@@ -21,6 +27,7 @@ use super::outbox::{HeartbeatClock, Outbox};
 use super::ring::Ring;
 use super::velocity::VelocityDrive;
 use crate::gamepad::PadControl;
+pub use actions::describe;
 
 /// How far back the plots look.
 pub const HISTORY: Duration = Duration::from_secs(10);

@@ -17,11 +17,8 @@ pub mod shell;
 pub mod velocity;
 pub mod velocity_panel;
 
-// The reducer's other parts, each an `impl App` of its own; `app` re-exports their public items.
-mod actions;
+// The reducer's events and effects; `app` re-exports them.
 mod event;
-mod selector;
-mod telemetry;
 
 use anyhow::{anyhow, Result};
 

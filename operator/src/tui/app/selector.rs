@@ -1,11 +1,11 @@
 //! The robot list: robots coming and going (their liveliness tokens), the selector the
 //! operator chooses in (key `o`, Up/Down, Enter), and switching the driven robot. Which robot
-//! is driven unasked, and when, is [`super::drive`]'s rule.
+//! is driven unasked, and when, is [`crate::tui::drive`]'s rule.
 
 use std::time::Duration;
 
-use super::app::App;
-use super::event::Effect;
+use super::App;
+use crate::tui::event::Effect;
 
 impl App {
     /// A robot's liveliness token appeared or went away.
@@ -28,7 +28,7 @@ impl App {
 
     /// Switches to `robot`, clearing what was shown of the previous one; what was queued for it
     /// is dropped, the heartbeat sequence goes on.
-    pub(super) fn select(&mut self, robot: String) -> Vec<Effect> {
+    pub(in crate::tui) fn select(&mut self, robot: String) -> Vec<Effect> {
         let fresh = App::new(self.operator.clone(), Some(robot.clone()));
         let keep_log = std::mem::replace(&mut self.log, fresh.log.clone());
         let mut outbox = std::mem::take(&mut self.outbox);

@@ -1,14 +1,14 @@
-//! Keys and actions in the reducer: a key becomes an [`Action`] ([`super::keys`]), and
+//! Keys and actions in the reducer: a key becomes an [`Action`] ([`crate::tui::keys`]), and
 //! [`App::act`] carries it out. Setpoint, mode and take-control actions become a command in the
 //! outbox; the rest change only the dashboard (the robot list, the leg shown, quitting) or go
-//! to velocity drive ([`super::velocity`]). The gamepad goes through the same [`App::act`].
+//! to velocity drive ([`crate::tui::velocity`]). The gamepad goes through the same [`App::act`].
 
 use ratatui::crossterm::event::KeyEvent;
 use stoch_protocol::{range, Command, Gait, Mode, Setpoints, Status};
 
-use super::app::App;
-use super::event::Effect;
-use super::keys::{self, action_for, Action};
+use super::App;
+use crate::tui::event::Effect;
+use crate::tui::keys::{self, action_for, Action};
 
 impl App {
     /// A key, read as velocity mode reads it while that mode is on.
@@ -94,14 +94,14 @@ impl App {
     }
 
     /// The setpoints the next step starts from.
-    pub(super) fn base(&self) -> Setpoints {
+    pub(in crate::tui) fn base(&self) -> Setpoints {
         self.asked
             .or_else(|| self.status.as_ref().map(Status::setpoints))
             .unwrap_or_default()
     }
 
     /// Queues `command` for the driven robot (or says why there is none).
-    pub(super) fn send_command(&mut self, command: Command) -> Vec<Effect> {
+    pub(in crate::tui) fn send_command(&mut self, command: Command) -> Vec<Effect> {
         let Some(robot) = self.robot.clone() else {
             self.log_local(self.no_robot_yet());
             return Vec::new();
@@ -160,7 +160,19 @@ fn step_setpoint(sp: &mut Setpoints, action: Action) -> Option<Command> {
             sp.turn = clamp_to(v, range::TURN, sp.turn);
             Command::Turn(sp.turn)
         }
-        _ => return None,
+        // Named, not `_`, so that a new action is a compile error here until it is placed.
+        Action::Mode(_)
+        | Action::ToggleVelocity
+        | Action::Forward(_)
+        | Action::YawRate(_)
+        | Action::SetVelocity(_)
+        | Action::Quit
+        | Action::NextLeg
+        | Action::ToggleSelector
+        | Action::SelectorMove(_)
+        | Action::SelectorChoose
+        | Action::TakeControl
+        | Action::FreezeForTest => return None,
     };
     Some(command)
 }

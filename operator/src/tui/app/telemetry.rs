@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use stoch_protocol::{Event, EventKind, Message, Status};
 
-use super::app::{App, Link};
-use super::event::{LogLine, LogSource};
+use super::{App, Link};
+use crate::tui::event::{LogLine, LogSource};
 
 impl App {
     /// A decoded sample from `robot`, received at `at`.
