@@ -105,8 +105,9 @@ pub struct RunMetrics {
     /// Peak measured joint speed (the plant: impacts and gravity can drive a joint past the
     /// servo's no-load speed).
     pub peak_joint_speed_deg_s: f64,
-    /// Peak of each joint's mean speed over a tick (angle change over the tick's 20 ms): what
-    /// an encoder read once a tick sees, without the millisecond spikes of a foot strike.
+    /// Peak of each joint's mean speed over a tick: the plant's true angle change over the
+    /// tick's 20 ms, so a foot strike's millisecond spike is averaged out (an encoder read once
+    /// a tick would add its own 0.35° steps).
     pub peak_tick_joint_speed_deg_s: f64,
     /// Peak speed of the joint commands the loop's limiter let through (tick to tick): what the
     /// safety limiter bounds to the servo limit. The pulses round these to the PCA9685's counts
@@ -169,6 +170,15 @@ impl Accumulator {
         self.first.get_or_insert(sample);
         self.last = Some(sample);
         self.n += 1;
+        self.track_trunk(s, yaw);
+        self.track_feet(s);
+        self.previous_contact = truth.contacts;
+        self.track_joints(s, last_time_s);
+    }
+
+    /// The trunk's speed in its heading frame, attitude and height.
+    fn track_trunk(&mut self, s: &TickSample, yaw: f64) {
+        let truth = &s.truth;
         let (sin, cos) = yaw.sin_cos();
         let [vx, vy, _] = truth.velocity_m_s;
         self.forward_sum += vx * cos + vy * sin;
@@ -183,6 +193,11 @@ impl Accumulator {
         let height = truth.position_m[2] - s.ground_m;
         self.height_sum += height;
         self.height_min = self.height_min.min(height);
+    }
+
+    /// Contacts, slip and touchdowns (against last tick's contacts).
+    fn track_feet(&mut self, s: &TickSample) {
+        let truth = &s.truth;
         for leg in 0..4 {
             if truth.contacts[leg] {
                 self.contact_ticks[leg] += 1;
@@ -196,9 +211,15 @@ impl Accumulator {
                 self.airborne_ticks[leg] += 1;
             }
         }
+    }
+
+    /// Commanded and measured joint speeds, torque saturation, tracking and power; speeds over
+    /// a tick are against the last sample, at `last_time_s`.
+    fn track_joints(&mut self, s: &TickSample, last_time_s: f64) {
+        let truth = &s.truth;
+        let dt_s = (s.time_s - last_time_s).max(1e-6);
         let commanded = s.record.joints.joints.map(|j| j.commanded_rad);
         if let Some(previous) = self.previous_commanded {
-            let dt_s = (s.time_s - last_time_s).max(1e-6);
             for (now, before) in commanded.iter().zip(previous) {
                 self.peak_commanded_speed =
                     self.peak_commanded_speed.max((now - before).abs() / dt_s);
@@ -206,13 +227,11 @@ impl Accumulator {
         }
         self.previous_commanded = Some(commanded);
         if let Some(previous) = self.previous_joint_rad {
-            let dt_s = (s.time_s - last_time_s).max(1e-6);
             for (now, before) in s.joint_rad.iter().zip(previous) {
                 self.peak_tick_speed = self.peak_tick_speed.max((now - before).abs() / dt_s);
             }
         }
         self.previous_joint_rad = Some(s.joint_rad);
-        self.previous_contact = truth.contacts;
         for joint in 0..JOINT_COUNT {
             self.saturated += usize::from(truth.saturated[joint]);
             self.peak_speed = self.peak_speed.max(s.joint_speed_rad_s[joint].abs());
