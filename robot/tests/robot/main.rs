@@ -30,6 +30,7 @@ mod tick_allocations;
 mod velocity;
 mod velocity_map;
 mod velocity_node;
+mod velocity_support;
 mod zenoh_node;
 mod zenoh_support;
 

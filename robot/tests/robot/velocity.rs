@@ -2,7 +2,7 @@
 //! correction, anti-windup, saturation and the rate limits, and the loop driving by velocity.
 //! The map it inverts is tested in `velocity_map.rs`, whose synthetic maps these tests use.
 
-use crate::velocity_map::{close, spin_map, test_map};
+use crate::velocity_support::{close, spin_map, test_map};
 use stoch_protocol::Gait;
 use stoch_robot::core::config::VelocityConfig;
 use stoch_robot::core::velocity::{
