@@ -2,8 +2,9 @@
 //! watchdog, controller step, limits, write servos, push telemetry.
 //!
 //! This file holds the loop's state and the tick's order; each stage that reads the loop's
-//! private state lives in a child module beside it (included with `#[path]`), so the state
-//! stays private without widening its interface.
+//! private state lives in a child module under `control_loop/` (the flight recorder's capture
+//! in `recorder/`, included with `#[path]`), so the state stays private without widening its
+//! interface.
 
 use super::mailbox::DesiredState;
 use super::mode_requests::{ModeRequestReader, TakenRequests};
@@ -27,28 +28,20 @@ use stoch_protocol::Mode;
 #[path = "../recorder/capture.rs"]
 mod capture;
 // The odometry's inputs each tick: a child module for the same reason.
-#[path = "odometry_tap.rs"]
 mod odometry_tap;
 // The attitude feedback's input each tick: a child module for the same reason.
-#[path = "attitude_tap.rs"]
 mod attitude_tap;
 // Velocity drive's setpoints each tick: a child module for the same reason.
-#[path = "velocity_tap.rs"]
 mod velocity_tap;
 // The channels to the network side, made once at start-up.
-#[path = "loop_channels.rs"]
 mod loop_channels;
 // The tick's event buffer and its push into the event ring: a child module for the same reason.
-#[path = "loop_events.rs"]
 mod loop_events;
 // Loop timing statistics and the health report: a child module for the same reason.
-#[path = "loop_stats.rs"]
 mod loop_stats;
 // The limit gate and the servo write: a child module for the same reason.
-#[path = "servo_write.rs"]
 mod servo_write;
 // The tick's telemetry record: a child module for the same reason.
-#[path = "telemetry_push.rs"]
 mod telemetry_push;
 
 pub use loop_channels::{channels, LoopChannels, LoopEnds, StampedEvent, RECORD_RING};
@@ -89,7 +82,7 @@ pub struct ControlLoop {
     attitude: AttitudeGains,
     /// The leg-length correction the law asked for this tick, m per leg (for telemetry).
     attitude_correction_m: [f64; LEG_COUNT],
-    /// Velocity drive: `cmd/velocity` into frequency, amplitude and turn (velocity_tap.rs).
+    /// Velocity drive: `cmd/velocity` into frequency, amplitude and turn (control_loop/velocity_tap.rs).
     velocity: crate::core::velocity::VelocityController,
     /// Whether the last tick drove by velocity (entering resets the controller).
     velocity_active: bool,
