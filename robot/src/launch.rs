@@ -91,6 +91,9 @@ pub fn launch_with_recorder(
     let keys = Keys::new(&config.robot_id).map_err(|e| anyhow::anyhow!("{e}"))?;
     let controller =
         Controller::new(&config.control).map_err(|e| anyhow::anyhow!("configuration: {e}"))?;
+    if let Some(advice) = config.control.advisory("control.") {
+        tracing::warn!("{advice}");
+    }
     let initial = DesiredState {
         setpoints: config.setpoints,
         ..DesiredState::default()

@@ -259,3 +259,20 @@ fn the_attitude_section_is_off_by_default_and_its_errors_name_the_key() {
     let message = error_of("[control.attitude]\nkp = 3\n");
     assert!(message.contains("kp"), "{message}");
 }
+
+#[test]
+fn attitude_feedback_with_open_loop_slip_tables_is_advised_against_at_start_up() {
+    let defaults = RobotConfig::default();
+    assert_eq!(defaults.control.advisory("control."), None, "the defaults");
+    let feedback = RobotConfig::from_toml("[control.attitude]\nenabled = true\n").expect("valid");
+    let advice = feedback
+        .control
+        .advisory("control.")
+        .expect("the feedback with the shipped trot table");
+    assert!(advice.contains("control.attitude.enabled"), "{advice}");
+    assert!(advice.contains("control.odometry.slip_scale"), "{advice}");
+    assert!(advice.contains("trot"), "{advice}");
+    let mut no_tables = feedback.control.clone();
+    no_tables.odometry.slip_scale.clear();
+    assert_eq!(no_tables.advisory("control."), None, "nothing to mislead");
+}

@@ -157,4 +157,22 @@ impl ControlConfig {
     pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
         validate::control(self, prefix)
     }
+
+    /// A valid combination that will not do what a user expects, said at start-up: the attitude
+    /// feedback with odometry slip tables. The shipped tables were measured open loop, and the
+    /// feedback changes how the feet meet the ground (on the physics plant the trot's odometry
+    /// then reads 14 % fast, so velocity drive walks slower than asked).
+    pub fn advisory(&self, prefix: &str) -> Option<String> {
+        if !self.attitude.enabled || self.odometry.slip_scale.is_empty() {
+            return None;
+        }
+        let gaits: Vec<&str> = self.odometry.slip_scale.keys().map(|g| g.name()).collect();
+        Some(format!(
+            "{prefix}attitude.enabled is on, and the odometry's slip tables ({}) were measured with \
+             it off: with the feedback the feet slip differently and the odometry can read the \
+             speed some 15 % high (cmd/velocity then walks slower than asked); measure \
+             {prefix}odometry.slip_scale with the feedback on for this robot",
+            gaits.join(", ")
+        ))
+    }
 }
