@@ -4,6 +4,8 @@ use crate::core::config::ConfigError;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
+mod zenoh_config;
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ZenohMode {
@@ -72,10 +74,6 @@ impl Default for ZenohSettings {
 /// The allowed range of `zenoh.connect_retry_s`.
 pub const CONNECT_RETRY_S_RANGE: std::ops::RangeInclusive<f64> = 0.1..=60.0;
 
-fn json_list(items: &[String]) -> String {
-    serde_json::to_string(items).unwrap_or_else(|_| "[]".into())
-}
-
 impl ZenohSettings {
     /// Where a peer-mode robot listens when neither this table nor a config file says.
     pub const BUILT_IN_LISTEN: &'static str = "tcp/127.0.0.1:7447";
@@ -99,6 +97,8 @@ impl ZenohSettings {
         }
     }
 
+    /// Checks that the bounds are in range and the endpoints parse, before zenoh sees them; the
+    /// error names the first key that is wrong.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if !CONNECT_RETRY_S_RANGE.contains(&self.connect_retry_s) {
             return Err(ConfigError::invalid(
@@ -122,6 +122,11 @@ impl ZenohSettings {
                 ),
             ));
         }
+        self.validate_endpoints()
+    }
+
+    /// Every `listen` and `connect` endpoint parses as a zenoh endpoint.
+    fn validate_endpoints(&self) -> Result<(), ConfigError> {
         for (key, endpoints) in [
             ("zenoh.listen", self.listen.as_deref().unwrap_or_default()),
             ("zenoh.connect", self.connect.as_slice()),
@@ -137,81 +142,6 @@ impl ZenohSettings {
             }
         }
         Ok(())
-    }
-
-    /// The zenoh configuration these settings describe.
-    pub fn to_zenoh_config(&self) -> anyhow::Result<zenoh::Config> {
-        let mut config = match &self.config_file {
-            Some(path) => zenoh::Config::from_file(path).map_err(|e| {
-                anyhow::anyhow!(
-                    "cannot load the zenoh configuration {}: {e}",
-                    path.display()
-                )
-            })?,
-            None => zenoh::Config::default(),
-        };
-        let from_file = self.config_file.is_some();
-        let mut settings = vec![(
-            stoch_protocol::ZENOH_MAX_MESSAGE_KEY,
-            self.max_message_bytes.to_string(),
-        )];
-        let mode = match (self.mode, from_file) {
-            (Some(mode), _) => Some(mode),
-            (None, true) => None,
-            (None, false) => Some(ZenohMode::Peer),
-        };
-        if let Some(mode) = mode {
-            let name = match mode {
-                ZenohMode::Peer => "\"peer\"",
-                ZenohMode::Client => "\"client\"",
-            };
-            settings.push(("mode", name.to_string()));
-        }
-        let scouting = [
-            ("scouting/multicast/enabled", self.multicast_scouting, false),
-            ("scouting/gossip/enabled", self.gossip_scouting, true),
-        ];
-        for (key, given, built_in) in scouting {
-            match (given, from_file) {
-                (Some(on), _) => settings.push((key, on.to_string())),
-                (None, true) => {}
-                (None, false) => settings.push((key, built_in.to_string())),
-            }
-        }
-        for (key, value) in settings {
-            config
-                .insert_json5(key, &value)
-                .map_err(|e| anyhow::anyhow!("zenoh setting {key} = {value}: {e}"))?;
-        }
-        let listen = match (&self.listen, from_file) {
-            (Some(endpoints), _) => Some(endpoints.clone()),
-            (None, true) => None,
-            // A client does not listen unless told to.
-            (None, false) => match self.effective_mode(&config) {
-                ZenohMode::Peer => Some(vec![Self::BUILT_IN_LISTEN.to_string()]),
-                ZenohMode::Client => Some(Vec::new()),
-            },
-        };
-        if let Some(endpoints) = listen {
-            if from_file && endpoints.is_empty() {
-                let in_file = config.get_json("listen/endpoints").unwrap_or_default();
-                if in_file.contains('/') {
-                    tracing::warn!(
-                        "zenoh.listen = [] replaces the endpoints of the config file ({in_file}): \
-                         the robot listens nowhere; leave listen out to use the file's"
-                    );
-                }
-            }
-            config
-                .insert_json5("listen/endpoints", &json_list(&endpoints))
-                .map_err(|e| anyhow::anyhow!("zenoh listen endpoints: {e}"))?;
-        }
-        if !self.connect.is_empty() {
-            config
-                .insert_json5("connect/endpoints", &json_list(&self.connect))
-                .map_err(|e| anyhow::anyhow!("zenoh connect endpoints: {e}"))?;
-        }
-        Ok(config)
     }
 }
 
@@ -322,7 +252,10 @@ mod tests {
     }
 
     /// A zenoh config file with `text` as its whole content, and settings that use it.
-    fn with_file(text: &str, settings: ZenohSettings) -> (tempfile::TempDir, ZenohSettings) {
+    pub(super) fn with_file(
+        text: &str,
+        settings: ZenohSettings,
+    ) -> (tempfile::TempDir, ZenohSettings) {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("zenoh.json5");
         std::fs::write(&path, text).expect("write");
@@ -331,10 +264,6 @@ mod tests {
             ..settings
         };
         (dir, settings)
-    }
-
-    fn json(config: &zenoh::Config, key: &str) -> String {
-        config.get_json(key).expect("a zenoh key")
     }
 
     #[test]
@@ -348,60 +277,6 @@ mod tests {
     #[test]
     fn an_empty_listen_list_listens_nowhere() {
         assert_eq!(exposure_warning(&config_with(&[], &[])), None);
-    }
-
-    #[test]
-    fn a_config_files_listen_and_scouting_are_not_overridden_by_the_built_in_defaults() {
-        let file = r#"{ listen: { endpoints: ["tcp/127.0.0.1:7999"] },
-                        scouting: { gossip: { enabled: false }, multicast: { enabled: true } } }"#;
-        let (_dir, settings) = with_file(file, ZenohSettings::default());
-        let config = settings.to_zenoh_config().expect("valid");
-        assert!(json(&config, "listen/endpoints").contains("tcp/127.0.0.1:7999"));
-        assert_eq!(json(&config, "scouting/gossip/enabled"), "false");
-        assert_eq!(json(&config, "scouting/multicast/enabled"), "true");
-    }
-
-    #[test]
-    fn keys_given_in_the_table_win_over_the_config_file() {
-        let file = r#"{ mode: "client", listen: { endpoints: ["tcp/127.0.0.1:7999"] },
-                        scouting: { gossip: { enabled: true } } }"#;
-        let given = ZenohSettings {
-            mode: Some(ZenohMode::Peer),
-            listen: Some(vec!["tcp/127.0.0.1:7001".into()]),
-            gossip_scouting: Some(false),
-            ..ZenohSettings::default()
-        };
-        let (_dir, settings) = with_file(file, given);
-        let config = settings.to_zenoh_config().expect("valid");
-        assert_eq!(json(&config, "mode"), "\"peer\"");
-        let listen = json(&config, "listen/endpoints");
-        assert!(
-            listen.contains("7001") && !listen.contains("7999"),
-            "{listen}"
-        );
-        assert_eq!(json(&config, "scouting/gossip/enabled"), "false");
-    }
-
-    #[test]
-    fn without_a_file_a_peer_listens_on_loopback_and_a_client_nowhere() {
-        let peer = ZenohSettings::default().to_zenoh_config().expect("valid");
-        assert!(json(&peer, "listen/endpoints").contains(ZenohSettings::BUILT_IN_LISTEN));
-        assert_eq!(json(&peer, "scouting/multicast/enabled"), "false");
-        assert_eq!(json(&peer, "scouting/gossip/enabled"), "true");
-        let client = ZenohSettings {
-            mode: Some(ZenohMode::Client),
-            ..ZenohSettings::default()
-        };
-        let config = client.to_zenoh_config().expect("valid");
-        assert!(!json(&config, "listen/endpoints").contains("tcp/"));
-        assert_eq!(client.effective_mode(&config), ZenohMode::Client);
-    }
-
-    #[test]
-    fn the_mode_comes_from_the_file_when_the_table_leaves_it_out() {
-        let (_dir, settings) = with_file(r#"{ mode: "client" }"#, ZenohSettings::default());
-        let config = settings.to_zenoh_config().expect("valid");
-        assert_eq!(settings.effective_mode(&config), ZenohMode::Client);
     }
 
     #[test]
