@@ -203,12 +203,27 @@ pub async fn receives_telemetry(session: &zenoh::Session, keys: &Keys) -> bool {
 
 /// Whether an `info` query is answered.
 pub async fn answers_info(session: &zenoh::Session, keys: &Keys) -> bool {
+    // Asked again until TIMEOUT: on a loaded machine the robot's queryable can be declared, or
+    // its route reach this session, after its liveliness token and telemetry do, and a query
+    // that meets no queryable ends at once with no reply.
+    let deadline = Instant::now() + TIMEOUT;
+    while Instant::now() < deadline {
+        if info_reply(session, keys).await {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    false
+}
+
+/// One `info` query: whether its first reply is the robot's `Info`.
+async fn info_reply(session: &zenoh::Session, keys: &Keys) -> bool {
     let replies = session
         .get(keys.info())
         .timeout(Duration::from_secs(3))
         .await
         .expect("query");
-    match tokio::time::timeout(TIMEOUT, replies.recv_async()).await {
+    match tokio::time::timeout(Duration::from_secs(4), replies.recv_async()).await {
         Ok(Ok(reply)) => match reply.result() {
             Ok(sample) => matches!(
                 stoch_operator::link::decode_sample(sample).map(|i| i.message),
