@@ -42,7 +42,7 @@ const ROBOT_SNDBUF: &str = "{ transport: { link: { tcp: { so_sndbuf: 16384 } } }
 /// Set in the environment of the frozen reader: `<endpoint> <key expression>`.
 const READER_ENV: &str = "STOCH_BENCH_READER";
 
-/// In the frozen reader's process (started by this benchmark with [`READER_ENV`] set):
+/// In the frozen reader's process (started by this benchmark with `READER_ENV` set):
 /// subscribes and waits to be frozen and killed. `None` in every other process.
 pub fn reader_child() -> Option<i32> {
     let spec = std::env::var(READER_ENV).ok()?;

@@ -163,8 +163,12 @@ pub enum Cmd {
     /// Fetch the robot's flight recording (its last minute of loop inputs and outputs) and
     /// write it to a file; `stoch-robot replay FILE` re-runs and checks it
     FetchRecording {
-        /// Output file [default: <robot>-<UTC time>.stochrec in the current folder]
-        #[arg(long, value_name = "FILE")]
+        // The help is an attribute, not a doc comment: rustdoc would read `<robot>` as HTML.
+        #[arg(
+            long,
+            value_name = "FILE",
+            help = "Output file [default: <robot>-<UTC time>.stochrec in the current folder]"
+        )]
         out: Option<PathBuf>,
         /// Seconds to wait for the robot, and again for its answer
         #[arg(long, value_name = "S", default_value_t = 5.0)]

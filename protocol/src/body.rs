@@ -103,7 +103,7 @@ impl Joint {
         }
     }
 
-    /// Index in [`Joint::ALL`] and in [`JointsFrame::joints`]; also the servo channel by default.
+    /// Index in [`Joint::ALL`] and in [`JointsFrame::joints`](crate::telemetry::JointsFrame::joints); also the servo channel by default.
     pub const fn index(self) -> usize {
         self as usize
     }

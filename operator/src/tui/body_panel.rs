@@ -76,7 +76,7 @@ impl TrackView {
         }
     }
 
-    /// The grid spacing, m: the smallest of [`GRID_STEPS_M`] with at most [`GRID_LINES`]
+    /// The grid spacing, m: the smallest of `GRID_STEPS_M` with at most `GRID_LINES`
     /// spacings across the longer side; `None` for a view too large for any.
     pub fn grid_m(&self) -> Option<f64> {
         let longer = (self.x_m[1] - self.x_m[0]).max(self.y_m[1] - self.y_m[0]);

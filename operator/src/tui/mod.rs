@@ -1,5 +1,5 @@
 //! The ratatui dashboard: one [`App`] state, a pure reducer ([`App::apply`]), a pure
-//! [`render`], and an I/O shell ([`shell`]) that feeds terminal keys and zenoh samples into the
+//! [`render`](mod@render), and an I/O shell ([`shell`]) that feeds terminal keys and zenoh samples into the
 //! reducer and carries out its effects (publish, switch robot, quit).
 
 pub mod app;

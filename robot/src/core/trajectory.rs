@@ -41,7 +41,7 @@ pub struct PathWeights {
 
 /// One leg's path as commanded this tick: the gait's weights shaped by the setpoints.
 ///
-/// `stride_scale` multiplies the oscillating part of x about the neutral x₀ = W_x[0]
+/// `stride_scale` multiplies the oscillating part of x about the neutral x₀ = `W_x[0]`
 /// (amplitude × turning α × speed scaling; negative walks backwards); `height_shift_m` moves
 /// the whole path vertically (positive raises the foot, i.e. lowers the body).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,7 +7,7 @@
 //!   allocation, no lock, a full ring drops and counts.
 //! - The recorder thread ([`writer`]) drains them into [`history::History`], a ring
 //!   preallocated at start-up for 60 s, watches for triggers, and writes files.
-//! - [`format`] is the file: versioned, checksummed, with the configuration the robot ran.
+//! - [`format`](mod@format) is the file: versioned, checksummed, with the configuration the robot ran.
 //! - [`replay`] rebuilds the loop from that configuration and keyframe, feeds the recorded
 //!   inputs back, and checks every output.
 
