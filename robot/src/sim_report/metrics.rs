@@ -219,18 +219,11 @@ impl Accumulator {
         let truth = &s.truth;
         let dt_s = (s.time_s - last_time_s).max(1e-6);
         let commanded = s.record.joints.joints.map(|j| j.commanded_rad);
-        if let Some(previous) = self.previous_commanded {
-            for (now, before) in commanded.iter().zip(previous) {
-                self.peak_commanded_speed =
-                    self.peak_commanded_speed.max((now - before).abs() / dt_s);
-            }
-        }
+        let rate = fastest_change_rad_s(&commanded, self.previous_commanded, dt_s);
+        self.peak_commanded_speed = self.peak_commanded_speed.max(rate);
         self.previous_commanded = Some(commanded);
-        if let Some(previous) = self.previous_joint_rad {
-            for (now, before) in s.joint_rad.iter().zip(previous) {
-                self.peak_tick_speed = self.peak_tick_speed.max((now - before).abs() / dt_s);
-            }
-        }
+        let rate = fastest_change_rad_s(&s.joint_rad, self.previous_joint_rad, dt_s);
+        self.peak_tick_speed = self.peak_tick_speed.max(rate);
         self.previous_joint_rad = Some(s.joint_rad);
         for joint in 0..JOINT_COUNT {
             self.saturated += usize::from(truth.saturated[joint]);
@@ -330,6 +323,21 @@ impl Accumulator {
             faults: self.faults.clone(),
         }
     }
+}
+
+/// The largest of the joints' angle changes since `previous` (none: the first sample), over
+/// `dt_s`, rad/s.
+fn fastest_change_rad_s(
+    now: &[f64; JOINT_COUNT],
+    previous: Option<[f64; JOINT_COUNT]>,
+    dt_s: f64,
+) -> f64 {
+    previous.map_or(0.0, |before| {
+        now.iter()
+            .zip(before)
+            .map(|(n, b)| (n - b).abs() / dt_s)
+            .fold(0.0, f64::max)
+    })
 }
 
 /// The angle between the trunk's up axis and the world's, from ZYX Euler roll and pitch: the
