@@ -170,7 +170,7 @@ impl ControlConfig {
         Some(format!(
             "{prefix}attitude.enabled is on, and the odometry's slip tables ({}) were measured with \
              it off: with the feedback the feet slip differently and the odometry can read the \
-             speed some 15 % high (cmd/velocity then walks slower than asked); measure \
+             speed about 14 % high (cmd/velocity then walks slower than asked); measure \
              {prefix}odometry.slip_scale with the feedback on for this robot",
             gaits.join(", ")
         ))
