@@ -20,13 +20,9 @@ BOUND_GALLOP_SPEED_M_S = 0.05
 # path, 0.059 m/s the slowest of its one-at-a-time neighbours (SIMULATION.md, section Pace).
 PACE_SPEED_M_S = 0.05
 # Attitude feedback on the 10-degree side slopes: the issue's target is roll, pitch and tilt RMS
-# at most half open loop's at the same setpoints. Roll holds it (measured 0.37 and 0.39). Pitch
-# and tilt do not (0.54 to 0.59): with no integral on pitch the feedback leaves the pitch of
-# walking across and down the slope, which is what lets it climb. Their bar is what was measured
-# plus a margin, and the script says the target is not met (SIMULATION.md, section Attitude
-# feedback).
+# at most half open loop's at the same setpoints. Measured roll 0.37 and 0.43, pitch 0.18, tilt
+# 0.22 and 0.23, with the nose-down-only pitch integral (SIMULATION.md, section Attitude feedback).
 SIDE_SLOPE_RATIO = 0.5
-SIDE_SLOPE_PITCH_BAR = 0.7
 # With the feedback on, the trot makes headway on every terrain without a push: measured 0.20 m/s
 # over the step up at the least, and 0.35 m/s up the 10-degree slope. Levelling the pitch on the
 # climb had stopped it there (-0.03 m/s).
@@ -35,9 +31,10 @@ FEEDBACK_HEADWAY_M_S = 0.1
 
 def check_terrain(runs, summary, check):
     """The terrain matrix: open loop vs attitude feedback (kind "terrain"). Open-loop runs may
-    fall (that is what the pushes test); the feedback must halve the side slopes' roll, fall
-    under no more pushes than open loop and under none that open loop survives, and never fall
-    or stall on a terrain without a push."""
+    fall (that is what the pushes test); the feedback must halve the side slopes' roll, pitch
+    and tilt, fall under no more pushes than open loop and under none that open loop survives,
+    and never fall or stall on a terrain without a push. Rough ground's ratios are printed against the same
+    target, which they miss by a little (SIMULATION.md says by how much)."""
     terrain_runs = [r for r in runs if r["kind"] == "terrain"]
     if not terrain_runs:
         check(False, "no terrain runs in the report")
@@ -53,11 +50,8 @@ def check_terrain(runs, summary, check):
             continue
         for axis in ("roll", "pitch", "tilt"):
             ratio = p[f"{axis}_ratio"]
-            bar = SIDE_SLOPE_RATIO if axis == "roll" else SIDE_SLOPE_PITCH_BAR
-            check(ratio <= bar, f"terrain {name}: {axis} RMS feedback/open {ratio:.2f} > {bar}")
-            met = "met" if ratio <= SIDE_SLOPE_RATIO else "NOT met"
-            print(f"terrain {name}: {axis} RMS ratio {ratio:.2f}; the issue's target "
-                  f"({SIDE_SLOPE_RATIO}) {met}")
+            check(ratio <= SIDE_SLOPE_RATIO,
+                  f"terrain {name}: {axis} RMS feedback/open {ratio:.2f} > {SIDE_SLOPE_RATIO}")
     rough = pairs.get("rough")
     if rough is not None:
         for axis in ("roll", "pitch"):

@@ -60,6 +60,8 @@ pub struct AttitudeGains {
     pub ramp_s: f64,
     /// k_i: correction per metre-second of integrated hip drop, roll and pitch, 1/s.
     pub integral_gain_per_s: [f64; 2],
+    /// The pitch integral is held at or above zero (it only levels a nose-down trunk).
+    pub pitch_integral_nose_down_only: bool,
     /// c_max: the largest leg-length change the law may ask for, m.
     pub max_correction_m: f64,
     /// a_X of the foot filter, 1/s.
@@ -114,6 +116,7 @@ impl AttitudeGains {
             rate_filter_s: c.rate_filter_s,
             ramp_s: c.ramp_s,
             integral_gain_per_s: [c.roll_integral_gain_per_s, c.pitch_integral_gain_per_s],
+            pitch_integral_nose_down_only: c.pitch_integral_nose_down_only,
             max_correction_m: c.max_correction_m,
             foot_filter_gain_per_s: params.foot_filter_gain_per_s,
             hip_spacing_m,
@@ -197,7 +200,12 @@ impl AttitudeGains {
                     return 0.0;
                 }
                 let limit = self.max_correction_m / k;
-                (memory.tilt_integral_s[axis] + sines[axis] * dt_s).clamp(-limit, limit)
+                let floor = if axis == 1 && self.pitch_integral_nose_down_only {
+                    0.0
+                } else {
+                    -limit
+                };
+                (memory.tilt_integral_s[axis] + sines[axis] * dt_s).clamp(floor, limit)
             }),
         }
     }

@@ -21,6 +21,7 @@ fn gains() -> AttitudeGains {
         rate_filter_s: 0.0,
         ramp_s: 0.0,
         integral_gain_per_s: [0.0, 0.0],
+        pitch_integral_nose_down_only: false,
         max_correction_m: 0.03,
         foot_filter_gain_per_s: 10.0,
         hip_spacing_m: HIP_SPACING_M,
@@ -445,4 +446,46 @@ fn in_the_loop_the_feedback_allocates_nothing_and_its_integral_stops_at_the_boun
     for c in late {
         assert!((c.abs() - max_m).abs() < 1e-12, "{late:?}");
     }
+}
+
+#[test]
+fn the_nose_down_only_pitch_integral_levels_a_descent_and_never_a_climb() {
+    let g = AttitudeGains {
+        drop_gain: [0.0, 0.0],
+        rate_gain_s: [0.0, 0.0],
+        integral_gain_per_s: [0.0, 2.0],
+        pitch_integral_nose_down_only: true,
+        ..gains()
+    };
+    let half_l = 0.5 * HIP_SPACING_M[0];
+    let run = |pitch_rad: f64, ticks: usize, memory: AttitudeMemory| {
+        (0..ticks).fold((memory, [0.0; LEG_COUNT]), |(memory, _), _| {
+            let step = g.step(&sample(0.0, pitch_rad), &NONE, &memory, DT_S);
+            (step.memory, step.correction_m)
+        })
+    };
+    // Nose up (a climb): the integral stays at zero and asks for nothing.
+    let (climbing, correction) = run(-0.1, 50, AttitudeMemory::default());
+    assert_eq!(climbing.tilt_integral_s[1], 0.0);
+    assert_eq!(correction, [0.0; LEG_COUNT]);
+    // Nose down (a descent): it grows, the front legs extend and the hind ones shorten.
+    let (descending, correction) = run(0.1, 10, climbing);
+    let expected = 2.0 * half_l * 10.0 * DT_S * 0.1f64.sin();
+    assert!(close(correction[FL], expected), "{correction:?}");
+    assert!(close(correction[FR], expected), "{correction:?}");
+    assert!(close(correction[HL], -expected), "{correction:?}");
+    // Nose up again: it unwinds to zero and stops there.
+    let (unwound, _) = run(-0.1, 5, descending);
+    assert!(close(unwound.tilt_integral_s[1], 5.0 * DT_S * 0.1f64.sin()));
+    let (unwound, correction) = run(-0.1, 50, unwound);
+    assert_eq!(unwound.tilt_integral_s[1], 0.0);
+    assert_eq!(correction, [0.0; LEG_COUNT]);
+    // Both ways, the same climb winds it below zero.
+    let both_ways = AttitudeGains {
+        pitch_integral_nose_down_only: false,
+        ..g
+    };
+    let step = both_ways.step(&sample(0.0, -0.1), &NONE, &AttitudeMemory::default(), DT_S);
+    assert!(step.memory.tilt_integral_s[1] < 0.0);
+    assert!(step.correction_m[HL] > 0.0, "{:?}", step.correction_m);
 }

@@ -34,6 +34,10 @@ pub struct AttitudeConfig {
     pub roll_integral_gain_per_s: f64,
     /// k_i for pitch, 1/s.
     pub pitch_integral_gain_per_s: f64,
+    /// The pitch integral only levels a nose-down trunk (walking downhill): it never grows
+    /// below zero, so on a climb the trunk keeps the slope's pitch and the stride stays parallel
+    /// to the rising ground (SIMULATION.md, section Attitude feedback).
+    pub pitch_integral_nose_down_only: bool,
     /// The largest leg-length change the feedback may ask for, m.
     pub max_correction_m: f64,
 }
@@ -49,7 +53,8 @@ impl Default for AttitudeConfig {
             rate_filter_s: 0.0,
             ramp_s: 1.0,
             roll_integral_gain_per_s: 1.0,
-            pitch_integral_gain_per_s: 0.0,
+            pitch_integral_gain_per_s: 1.0,
+            pitch_integral_nose_down_only: true,
             max_correction_m: 0.03,
         }
     }
