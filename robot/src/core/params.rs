@@ -87,7 +87,7 @@ impl ControlParams {
             stride_speed_target_rad_s: limits.max_speed_rad_s * lim.speed_headroom,
             attitude: config.attitude,
             velocity: config.velocity.clone(),
-            slip: super::slip::SlipScale::new(&config.odometry),
+            slip: super::slip::SlipScale::new(&config.odometry, config.attitude.enabled),
         })
     }
 }

@@ -65,11 +65,12 @@ impl Default for SlipScale {
 }
 
 impl SlipScale {
-    /// From a validated configuration (extra points past [`MAX_SLIP_POINTS`] are dropped;
+    /// From a validated configuration, the tables in force with the attitude feedback on or
+    /// off ([`OdometryConfig::tables`]; extra points past [`MAX_SLIP_POINTS`] are dropped,
     /// validation refuses them).
-    pub fn new(config: &OdometryConfig) -> Self {
+    pub fn new(config: &OdometryConfig, attitude_feedback: bool) -> Self {
         let mut scale = SlipScale::default();
-        for (gait, table) in &config.slip_scale {
+        for (gait, table) in config.tables(attitude_feedback) {
             let forward = Curve::new(&table.frequency_hz, &table.forward_scale);
             let backward = Curve::new(&table.frequency_hz, &table.backward_scale);
             if forward.len == 0 || backward.len == 0 {

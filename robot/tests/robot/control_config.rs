@@ -265,14 +265,23 @@ fn attitude_feedback_with_open_loop_slip_tables_is_advised_against_at_start_up()
     let defaults = RobotConfig::default();
     assert_eq!(defaults.control.advisory("control."), None, "the defaults");
     let feedback = RobotConfig::from_toml("[control.attitude]\nenabled = true\n").expect("valid");
-    let advice = feedback
-        .control
+    assert_eq!(
+        feedback.control.advisory("control."),
+        None,
+        "the shipped trot has a table measured with the feedback"
+    );
+    let mut open_loop_tables_only = feedback.control.clone();
+    open_loop_tables_only.odometry.attitude_slip_scale.clear();
+    let advice = open_loop_tables_only
         .advisory("control.")
-        .expect("the feedback with the shipped trot table");
+        .expect("the feedback with only the open-loop trot table");
     assert!(advice.contains("control.attitude.enabled"), "{advice}");
-    assert!(advice.contains("control.odometry.slip_scale"), "{advice}");
+    assert!(
+        advice.contains("control.odometry.attitude_slip_scale"),
+        "{advice}"
+    );
     assert!(advice.contains("trot"), "{advice}");
-    let mut no_tables = feedback.control.clone();
+    let mut no_tables = open_loop_tables_only.clone();
     no_tables.odometry.slip_scale.clear();
     assert_eq!(no_tables.advisory("control."), None, "nothing to mislead");
 }

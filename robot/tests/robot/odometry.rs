@@ -370,9 +370,10 @@ fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign_and_in_turn() 
             },
         )]
         .into(),
+        attitude_slip_scale: Default::default(),
     };
     config.validate("control.odometry.").expect("a valid table");
-    let slip = SlipScale::new(&config);
+    let slip = SlipScale::new(&config, false);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, 0.0), 0.7));
     assert!(close(slip.scale(Gait::Trot, 1.5, 0.5, 0.0), 0.7));
@@ -404,7 +405,7 @@ fn the_slip_table_interpolates_in_frequency_by_the_amplitude_sign_and_in_turn() 
     straight_only
         .validate("control.odometry.")
         .expect("valid without a turn column");
-    let slip = SlipScale::new(&straight_only);
+    let slip = SlipScale::new(&straight_only, false);
     assert!(close(slip.scale(Gait::Trot, 1.5, 1.0, 0.75), 0.7));
 }
 
@@ -415,13 +416,25 @@ fn a_bad_slip_table_is_refused_with_its_key() {
         let mut table = default_trot_slip_scale();
         edit(&mut table);
         let config = OdometryConfig {
-            slip_scale: [(Gait::Trot, table)].into(),
+            slip_scale: [(Gait::Trot, table.clone())].into(),
+            attitude_slip_scale: Default::default(),
         };
         let error = config
             .validate("control.odometry.")
             .expect_err("refused")
             .to_string();
         assert!(error.contains(key), "{error}");
+        // The same table as the attitude feedback's is refused under its own key.
+        let config = OdometryConfig {
+            slip_scale: Default::default(),
+            attitude_slip_scale: [(Gait::Trot, table)].into(),
+        };
+        let attitude_key = key.replace(".slip_scale.", ".attitude_slip_scale.");
+        let error = config
+            .validate("control.odometry.")
+            .expect_err("refused")
+            .to_string();
+        assert!(error.contains(&attitude_key), "{error}");
     };
     let key = "control.odometry.slip_scale.trot.";
     bad(
@@ -452,4 +465,35 @@ fn a_bad_slip_table_is_refused_with_its_key() {
         |t| t.turn_scale[0] = f64::INFINITY,
         &format!("{key}turn_scale"),
     );
+}
+
+#[test]
+fn with_the_attitude_feedback_on_its_own_slip_tables_replace_the_open_loop_ones() {
+    use stoch_robot::core::config::{OdometryConfig, SlipScaleConfig};
+    use stoch_robot::core::slip::SlipScale;
+    let table = |scale: f64| SlipScaleConfig {
+        source: String::new(),
+        frequency_hz: vec![2.0],
+        forward_scale: vec![scale],
+        backward_scale: vec![scale],
+        turn: vec![],
+        turn_scale: vec![],
+    };
+    let config = OdometryConfig {
+        slip_scale: [(Gait::Trot, table(0.6)), (Gait::Walk, table(0.8))].into(),
+        attitude_slip_scale: [(Gait::Trot, table(0.5))].into(),
+    };
+    config.validate("control.odometry.").expect("valid");
+    let open_loop = SlipScale::new(&config, false);
+    let feedback = SlipScale::new(&config, true);
+    assert_eq!(open_loop.scale(Gait::Trot, 2.0, 1.0, 0.0), 0.6);
+    assert_eq!(feedback.scale(Gait::Trot, 2.0, 1.0, 0.0), 0.5);
+    // A gait with no feedback table keeps its open-loop one, and is the one advised about.
+    assert_eq!(feedback.scale(Gait::Walk, 2.0, 1.0, 0.0), 0.8);
+    assert_eq!(config.open_loop_only_gaits(), vec![Gait::Walk]);
+    // The shipped defaults carry both tables for the trot.
+    let defaults = OdometryConfig::default();
+    assert!(defaults.open_loop_only_gaits().is_empty());
+    let shipped = SlipScale::new(&defaults, true);
+    assert!((shipped.scale(Gait::Trot, 2.0, 1.0, 0.0) - 0.554).abs() < 1e-12);
 }

@@ -159,20 +159,26 @@ impl ControlConfig {
     }
 
     /// A valid combination that will not do what a user expects, said at start-up: the attitude
-    /// feedback with odometry slip tables. The shipped tables were measured open loop, and the
-    /// feedback changes how the feet meet the ground (on the physics plant the trot's odometry
-    /// then reads 14 % fast, so velocity drive walks slower than asked).
+    /// feedback on, with a gait whose odometry slip table was measured with it off
+    /// (`odometry.slip_scale` but no `odometry.attitude_slip_scale`). The feedback changes how
+    /// the feet meet the ground: on the physics plant the trot's odometry read 18 % fast with the
+    /// open-loop table, so velocity drive walked slower than asked.
     pub fn advisory(&self, prefix: &str) -> Option<String> {
-        if !self.attitude.enabled || self.odometry.slip_scale.is_empty() {
+        if !self.attitude.enabled {
             return None;
         }
-        let gaits: Vec<&str> = self.odometry.slip_scale.keys().map(|g| g.name()).collect();
+        let gaits = self.odometry.open_loop_only_gaits();
+        if gaits.is_empty() {
+            return None;
+        }
+        let names: Vec<&str> = gaits.iter().map(|g| g.name()).collect();
         Some(format!(
-            "{prefix}attitude.enabled is on, and the odometry's slip tables ({}) were measured with \
-             it off: with the feedback the feet slip differently and the odometry can read the \
-             speed about 14 % high (cmd/velocity then walks slower than asked); measure \
-             {prefix}odometry.slip_scale with the feedback on for this robot",
-            gaits.join(", ")
+            "{prefix}attitude.enabled is on, and the odometry's slip tables for {} were measured \
+             with it off ({prefix}odometry.slip_scale, with no {prefix}odometry.attitude_slip_scale \
+             for them): with the feedback the feet slip differently and the odometry can read the \
+             speed about 18 % high (cmd/velocity then walks slower than asked); measure \
+             {prefix}odometry.attitude_slip_scale for this robot",
+            names.join(", ")
         ))
     }
 }

@@ -9,6 +9,9 @@ use stoch_protocol::Gait;
 
 /// The most points a slip table may have: the resolved tables are fixed-size arrays.
 pub const MAX_SLIP_POINTS: usize = 8;
+/// The smallest scale a table may hold: the trot with the attitude feedback on walks backwards
+/// at 1 Hz at 0.17 of what its legs sweep (the feet slip through most of the stance).
+const MIN_SLIP_SCALE: f64 = 0.1;
 
 /// One gait's slip correction: what the no-slip leg velocity is multiplied by, over the stride
 /// frequency, for forward (amplitude > 0) and backward (amplitude < 0) walking. Measured on the
@@ -44,6 +47,11 @@ pub struct SlipScaleConfig {
 pub struct OdometryConfig {
     /// One table per gait; a gait without one is not corrected (scale 1).
     pub slip_scale: BTreeMap<Gait, SlipScaleConfig>,
+    /// The tables used instead while the attitude feedback is on (`control.attitude.enabled`):
+    /// its leg-length corrections change how the feet meet the ground, so the feet slip
+    /// differently. A gait without one here falls back to `slip_scale`, and the robot says so
+    /// at start-up.
+    pub attitude_slip_scale: BTreeMap<Gait, SlipScaleConfig>,
 }
 
 /// The shipped trot table (robot/default-config.toml names how it was measured).
@@ -58,10 +66,48 @@ pub fn default_trot_slip_scale() -> SlipScaleConfig {
     }
 }
 
+/// The shipped trot table with the attitude feedback on (its defaults), measured the same way.
+pub fn default_trot_attitude_slip_scale() -> SlipScaleConfig {
+    SlipScaleConfig {
+        source: "odometry_diagnosis example, physics plant, default config with \
+                 control.attitude.enabled, 2026-12-24"
+            .into(),
+        frequency_hz: vec![1.0, 1.5, 2.0, 2.5, 3.0],
+        forward_scale: vec![0.326, 0.486, 0.554, 0.625, 0.547],
+        backward_scale: vec![0.168, 0.481, 0.525, 0.469, 0.350],
+        turn: vec![0.0, 0.25, 0.5, 0.75, 0.9, 1.0],
+        turn_scale: vec![1.0, 1.053, 1.103, 1.236, 1.294, 1.372],
+    }
+}
+
+impl OdometryConfig {
+    /// The tables in force: `attitude_slip_scale`'s for the gaits it has while the attitude
+    /// feedback is on, `slip_scale`'s otherwise.
+    pub fn tables(&self, attitude_feedback: bool) -> BTreeMap<Gait, &SlipScaleConfig> {
+        let mut tables: BTreeMap<Gait, &SlipScaleConfig> =
+            self.slip_scale.iter().map(|(g, t)| (*g, t)).collect();
+        if attitude_feedback {
+            tables.extend(self.attitude_slip_scale.iter().map(|(g, t)| (*g, t)));
+        }
+        tables
+    }
+
+    /// The gaits whose odometry the attitude feedback would correct with a table measured
+    /// without it (they have a `slip_scale` but no `attitude_slip_scale`).
+    pub fn open_loop_only_gaits(&self) -> Vec<Gait> {
+        self.slip_scale
+            .keys()
+            .filter(|gait| !self.attitude_slip_scale.contains_key(gait))
+            .copied()
+            .collect()
+    }
+}
+
 impl Default for OdometryConfig {
     fn default() -> Self {
         OdometryConfig {
             slip_scale: BTreeMap::from([(Gait::Trot, default_trot_slip_scale())]),
+            attitude_slip_scale: BTreeMap::from([(Gait::Trot, default_trot_attitude_slip_scale())]),
         }
     }
 }
@@ -88,8 +134,8 @@ impl SlipScaleConfig {
             values: &self.turn,
             fewest: 0,
             range: (0.0, 1.0),
-            unit: "(|turn|)",
-            what: "|turn| values",
+            unit: "(stride drop)",
+            what: "stride drops",
         };
         turns.check(key)?;
         turns.check_column(key, "turn_scale", &self.turn_scale)
@@ -97,7 +143,7 @@ impl SlipScaleConfig {
 }
 
 /// One table axis as configured: its points must number `fewest` to [`MAX_SLIP_POINTS`], lie in
-/// `range` and strictly increase; each column over it has a scale in [0.2, 2] per point.
+/// `range` and strictly increase; each column over it has a scale in [0.1, 2] per point.
 struct Axis<'a> {
     name: &'static str,
     values: &'a [f64],
@@ -142,7 +188,7 @@ impl Axis<'_> {
             ));
         }
         for scale in column {
-            super::validate::in_range(&field, *scale, 0.2, 2.0, "(dimensionless)")?;
+            super::validate::in_range(&field, *scale, MIN_SLIP_SCALE, 2.0, "(dimensionless)")?;
         }
         Ok(())
     }
@@ -153,6 +199,9 @@ impl OdometryConfig {
     pub fn validate(&self, prefix: &str) -> Check {
         for (gait, table) in &self.slip_scale {
             table.validate(&format!("{prefix}slip_scale.{gait}"))?;
+        }
+        for (gait, table) in &self.attitude_slip_scale {
+            table.validate(&format!("{prefix}attitude_slip_scale.{gait}"))?;
         }
         Ok(())
     }
