@@ -23,9 +23,9 @@ PACE_SPEED_M_S = 0.05
 # at most half open loop's at the same setpoints. Measured roll 0.37 and 0.43, pitch 0.18, tilt
 # 0.22 and 0.23, with the nose-down-only pitch integral (SIMULATION.md, section Attitude feedback).
 SIDE_SLOPE_RATIO = 0.5
-# With the feedback on, the trot makes headway on every terrain without a push: measured 0.20 m/s
-# over the step up at the least, and 0.35 m/s up the 10-degree slope. Levelling the pitch on the
-# climb had stopped it there (-0.03 m/s).
+# With the feedback on, the trot makes headway on every terrain without a push: measured 0.14 m/s
+# over the step up at the least, and 0.34 m/s up the 10-degree slope. A two-way pitch integral,
+# which levels the climb too, had stopped it there (-0.03 m/s).
 FEEDBACK_HEADWAY_M_S = 0.1
 
 
@@ -33,8 +33,8 @@ def check_terrain(runs, summary, check):
     """The terrain matrix: open loop vs attitude feedback (kind "terrain"). Open-loop runs may
     fall (that is what the pushes test); the feedback must halve the side slopes' roll, pitch
     and tilt, fall under no more pushes than open loop and under none that open loop survives,
-    and never fall or stall on a terrain without a push. Rough ground's ratios are printed against the same
-    target, which they miss by a little (SIMULATION.md says by how much)."""
+    and never fall or stall on a terrain without a push. Rough ground's ratios are printed
+    against the same target, which they miss by a little (SIMULATION.md says by how much)."""
     terrain_runs = [r for r in runs if r["kind"] == "terrain"]
     if not terrain_runs:
         check(False, "no terrain runs in the report")

@@ -68,7 +68,8 @@ fn report(name: &str, values: &[(usize, f64)]) {
     let rest_var = rest.iter().map(|r| r * r).sum::<f64>() / n;
     let locked = (total - rest_var).max(0.0);
     print!(
-        "{name}: mean {mean:.2} deg, RMS about it {:.2}, phase-locked {:.2}, rest {:.2}; rest's autocorrelation",
+        "{name}: mean {mean:.2} deg, RMS about it {:.2}, phase-locked {:.2}, rest {:.2}; \
+         rest's autocorrelation at lags of",
         total.sqrt(),
         locked.sqrt(),
         rest_var.sqrt()
@@ -76,7 +77,7 @@ fn report(name: &str, values: &[(usize, f64)]) {
     for lag in LAGS_TICKS {
         let pairs = rest.len().saturating_sub(lag).max(1) as f64;
         let c = rest.windows(lag + 1).map(|w| w[0] * w[lag]).sum::<f64>() / pairs;
-        print!(" {lag}: {:.2}", c / rest_var.max(f64::MIN_POSITIVE));
+        print!(" {lag} ticks: {:.2}", c / rest_var.max(f64::MIN_POSITIVE));
     }
     println!();
 }

@@ -37,10 +37,20 @@ fn main() -> anyhow::Result<()> {
     }
     for turn in turns {
         let [forward_m_s, yaw_rad_s] = measure(inner_side_backward, frequency_hz, turn)?;
+        let law = if inner_side_backward {
+            "backward"
+        } else {
+            "default"
+        };
+        // No radius without a yaw rate to speak of.
+        let radius = if yaw_rad_s.abs() > 1e-3 {
+            format!("{:.2} m", (forward_m_s / yaw_rad_s).abs())
+        } else {
+            "none".to_string()
+        };
         println!(
-            "{} law, {frequency_hz} Hz, turn {turn:+.3}: forward {forward_m_s:+.3} m/s, yaw {yaw_rad_s:+.3} rad/s, radius {:.2} m",
-            if inner_side_backward { "backward" } else { "default" },
-            (forward_m_s / yaw_rad_s).abs()
+            "{law} law, {frequency_hz} Hz, turn {turn:+.3}: forward {forward_m_s:+.3} m/s, \
+             yaw {yaw_rad_s:+.3} rad/s, radius {radius}"
         );
     }
     Ok(())

@@ -14,6 +14,9 @@
 //!
 //! and the leg-length correction the law asks for (positive: the leg extends) is, per axis,
 //! `k_p drop + k_d rate + k_i ∫drop dt`, summed over the two axes and clamped to ±c_max.
+//! With `pitch_integral_nose_down_only` (the default) the pitch integral never goes below zero:
+//! it levels a nose-down trunk (downhill, or across a slope the trot has turned down) and never
+//! a climb, where a level trunk tilts the stride against the rising ground and the trot stalls.
 //!
 //! Δ reaches the correction in one tick. The foot filter integrates Δ with its leak a_X
 //! (foot_filter.rs): the part of the foot's offset from its path that Δ made, o, evolves as
@@ -178,7 +181,8 @@ impl AttitudeGains {
 
     /// The memory after `dt_s` more of this sample: the rates one filter step on, and the
     /// integral, each axis held where its term alone would ask for more than c_max at the
-    /// farthest hip (no wind-up).
+    /// farthest hip (no wind-up), and the pitch integral at or above zero when it levels a
+    /// nose-down trunk only.
     fn integrate(&self, s: &AttitudeSample, memory: &AttitudeMemory, dt_s: f64) -> AttitudeMemory {
         let sines = [libm::sin(s.roll_rad), libm::sin(s.pitch_rad)];
         let arms = [0.5 * self.hip_spacing_m[1], 0.5 * self.hip_spacing_m[0]];

@@ -285,3 +285,42 @@ fn attitude_feedback_with_open_loop_slip_tables_is_advised_against_at_start_up()
     no_tables.odometry.slip_scale.clear();
     assert_eq!(no_tables.advisory("control."), None, "nothing to mislead");
 }
+
+#[test]
+fn a_robots_own_slip_table_is_not_paired_with_the_shipped_feedback_table() {
+    let own = "[control.attitude]\nenabled = true\n\
+               [control.odometry.slip_scale.trot]\n\
+               frequency_hz = [2.0]\nforward_scale = [0.7]\nbackward_scale = [0.8]\n";
+    let config = RobotConfig::from_toml(own).expect("valid");
+    let odometry = &config.control.odometry;
+    assert!(odometry.attitude_slip_scale.is_empty(), "{odometry:?}");
+    let advice = config
+        .control
+        .advisory("control.")
+        .expect("the robot's own open-loop table with the feedback on");
+    assert!(advice.contains("trot"), "{advice}");
+    // Both written: both kept, nothing to advise.
+    let both = format!(
+        "{own}[control.odometry.attitude_slip_scale.trot]\n\
+         frequency_hz = [2.0]\nforward_scale = [0.6]\nbackward_scale = [0.6]\n"
+    );
+    let config = RobotConfig::from_toml(&both).expect("valid");
+    assert_eq!(config.control.odometry.attitude_slip_scale.len(), 1);
+    assert_eq!(config.control.advisory("control."), None);
+    // No open-loop tables at all: none with the feedback either, and nothing to advise.
+    let none = "[control.attitude]\nenabled = true\n[control.odometry]\nslip_scale = {}\n";
+    let config = RobotConfig::from_toml(none).expect("valid");
+    assert!(config.control.odometry.slip_scale.is_empty());
+    assert!(config.control.odometry.attitude_slip_scale.is_empty());
+    assert_eq!(config.control.advisory("control."), None);
+    // Only the feedback's written: the shipped open-loop ones stay.
+    let feedback_only = "[control.odometry]\nattitude_slip_scale = {}\n";
+    let config = RobotConfig::from_toml(feedback_only).expect("valid");
+    assert_eq!(config.control.odometry.slip_scale.len(), 1);
+    assert!(config.control.odometry.attitude_slip_scale.is_empty());
+    // An unknown key in the section is still refused with its name.
+    let error = RobotConfig::from_toml("[control.odometry]\nslip_scales = {}\n")
+        .expect_err("unknown key")
+        .to_string();
+    assert!(error.contains("slip_scales"), "{error}");
+}

@@ -17,7 +17,10 @@ mod velocity;
 pub use attitude::AttitudeConfig;
 pub use error::{parse_toml, ConfigError};
 pub use gaits::{GaitConfig, GaitsConfig, LegPaths, PathWeightsConfig};
-pub use odometry::{default_trot_slip_scale, OdometryConfig, SlipScaleConfig, MAX_SLIP_POINTS};
+pub use odometry::{
+    default_trot_attitude_slip_scale, default_trot_slip_scale, OdometryConfig, SlipScaleConfig,
+    MAX_SLIP_POINTS,
+};
 pub use servos::{ServoConfig, ServosConfig};
 pub use velocity::{default_trot_map, VelocityConfig, VelocityMapConfig, MAX_MAP_POINTS};
 
@@ -174,8 +177,8 @@ impl ControlConfig {
         let names: Vec<&str> = gaits.iter().map(|g| g.name()).collect();
         Some(format!(
             "{prefix}attitude.enabled is on, and the odometry's slip tables for {} were measured \
-             with it off ({prefix}odometry.slip_scale, with no {prefix}odometry.attitude_slip_scale \
-             for them): with the feedback the feet slip differently and the odometry can read the \
+             with it off ({prefix}odometry.slip_scale, with no \
+             {prefix}odometry.attitude_slip_scale for them): with the feedback the feet slip differently and the odometry can read the \
              speed about 18 % high (cmd/velocity then walks slower than asked); measure \
              {prefix}odometry.attitude_slip_scale for this robot",
             names.join(", ")

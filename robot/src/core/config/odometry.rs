@@ -36,14 +36,14 @@ pub struct SlipScaleConfig {
     /// correction.
     #[serde(default)]
     pub turn: Vec<f64>,
-    /// True over estimated distance at each |turn|, relative to the same frequency straight.
+    /// True over estimated distance at each stride drop, relative to the same frequency straight.
     #[serde(default)]
     pub turn_scale: Vec<f64>,
 }
 
 /// The odometry's configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(from = "OdometryToml")]
 pub struct OdometryConfig {
     /// One table per gait; a gait without one is not corrected (scale 1).
     pub slip_scale: BTreeMap<Gait, SlipScaleConfig>,
@@ -52,6 +52,35 @@ pub struct OdometryConfig {
     /// differently. A gait without one here falls back to `slip_scale`, and the robot says so
     /// at start-up.
     pub attitude_slip_scale: BTreeMap<Gait, SlipScaleConfig>,
+}
+
+/// `[control.odometry]` as written: either map may be left out.
+#[derive(Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct OdometryToml {
+    slip_scale: Option<BTreeMap<Gait, SlipScaleConfig>>,
+    attitude_slip_scale: Option<BTreeMap<Gait, SlipScaleConfig>>,
+}
+
+impl From<OdometryToml> for OdometryConfig {
+    /// A left-out map is the shipped one, except that a user's own `slip_scale` with no
+    /// `attitude_slip_scale` gets none: the shipped feedback table was measured on the physics
+    /// plant, and pairing it with a robot's own open-loop tables would hide that robot's
+    /// feedback slip (the start-up advisory then names the gaits). A config written before the
+    /// feedback tables existed (a recording's, say) therefore still reads as it did.
+    fn from(toml: OdometryToml) -> Self {
+        let shipped = OdometryConfig::default();
+        match (toml.slip_scale, toml.attitude_slip_scale) {
+            (None, attitude) => OdometryConfig {
+                slip_scale: shipped.slip_scale,
+                attitude_slip_scale: attitude.unwrap_or(shipped.attitude_slip_scale),
+            },
+            (Some(slip_scale), attitude) => OdometryConfig {
+                slip_scale,
+                attitude_slip_scale: attitude.unwrap_or_default(),
+            },
+        }
+    }
 }
 
 /// The shipped trot table (robot/default-config.toml names how it was measured).
