@@ -99,31 +99,37 @@ def check_velocity(runs, check):
 
 # The odometry walk (SIMULATION.md, section Odometry): the issue's targets, a position drift
 # under 5 % of the distance and a yaw drift under 5 deg/min, are the bars (measured 1.7 % and
-# 0.6 deg/min since the IMU driver averages the MPU's FIFO over each tick).
+# 0.6 deg/min since the IMU driver averages the MPU's FIFO over each tick). The same walk with
+# the attitude feedback on, corrected by the feedback's own slip tables, is held to the same bars
+# (measured 1.6 % and 0.9 deg/min; 4.7 % with the open-loop table).
 ODOMETRY_DISTANCE_ERROR_PERCENT = 5.0
 ODOMETRY_DRIFT_PERCENT = 5.0
 ODOMETRY_YAW_DRIFT_DEG_PER_MIN = 5.0
 ODOMETRY_TARGETS = (5.0, 5.0)
 
 
-def check_odometry(walk, check):
-    """The odometry walk against the ground truth (report.json's odometry_walk)."""
+def check_odometry(walk, check, name="odometry walk"):
+    """An odometry walk against the ground truth (report.json's odometry_walk, or
+    odometry_walk_feedback: the same walk with the attitude feedback and its own slip tables)."""
     if walk is None:
-        check(False, "no odometry walk in the report")
+        check(False, f"no {name} in the report")
         return
-    distance_error = 100.0 * abs(walk["estimated_distance_m"] - walk["distance_m"]) / walk["distance_m"]
+    distance_error = 100.0 * abs(walk["estimated_distance_m"] - walk["distance_m"]) \
+        / walk["distance_m"]
     check(distance_error < ODOMETRY_DISTANCE_ERROR_PERCENT,
-          f"odometry walk: distance off by {distance_error:.1f} % (bar {ODOMETRY_DISTANCE_ERROR_PERCENT} %)")
+          f"{name}: distance off by {distance_error:.1f} % "
+          f"(bar {ODOMETRY_DISTANCE_ERROR_PERCENT} %)")
     check(walk["final_drift_percent"] < ODOMETRY_DRIFT_PERCENT,
-          f"odometry walk: drift {walk['final_drift_percent']:.1f} % (bar {ODOMETRY_DRIFT_PERCENT} %)")
+          f"{name}: drift {walk['final_drift_percent']:.1f} % (bar {ODOMETRY_DRIFT_PERCENT} %)")
     check(walk["yaw_drift_deg_per_min"] < ODOMETRY_YAW_DRIFT_DEG_PER_MIN,
-          f"odometry walk: yaw drift {walk['yaw_drift_deg_per_min']:.1f} deg/min "
+          f"{name}: yaw drift {walk['yaw_drift_deg_per_min']:.1f} deg/min "
           f"(bar {ODOMETRY_YAW_DRIFT_DEG_PER_MIN})")
+    check(not walk["fell"], f"{name}: the trunk touched the ground")
     met = walk["final_drift_percent"] < ODOMETRY_TARGETS[0] \
         and walk["yaw_drift_deg_per_min"] < ODOMETRY_TARGETS[1]
-    print(f"odometry walk: drift {walk['final_drift_percent']:.1f} %, yaw {walk['yaw_drift_deg_per_min']:.1f} "
-          f"deg/min; the issue's targets ({ODOMETRY_TARGETS[0]} %, {ODOMETRY_TARGETS[1]} deg/min) "
-          f"{'met' if met else 'NOT met'}")
+    print(f"{name}: drift {walk['final_drift_percent']:.1f} %, "
+          f"yaw {walk['yaw_drift_deg_per_min']:.1f} deg/min; the issue's targets "
+          f"({ODOMETRY_TARGETS[0]} %, {ODOMETRY_TARGETS[1]} deg/min) {'met' if met else 'NOT met'}")
 
 
 def main(path):
@@ -191,6 +197,8 @@ def main(path):
     check_terrain(runs, report.get("terrain"), check)
     check_velocity(runs, check)
     check_odometry(report.get("odometry_walk"), check)
+    check_odometry(report.get("odometry_walk_feedback"), check,
+                   "odometry walk with attitude feedback")
 
     print(f"{len(runs)} runs checked, {len(failures)} failures")
     for f in failures:

@@ -53,9 +53,26 @@ pub struct OdometryWalk {
     pub fell: bool,
 }
 
-/// Whether a report runs the walk: the full report, or `--only` with text its label contains.
-pub fn wanted(quick: bool, only: Option<&str>) -> bool {
-    !quick && only.is_none_or(|text| "odometry walk".contains(text))
+/// The walk's label, and the label of the same walk with the attitude feedback on.
+pub const LABEL: &str = "odometry walk";
+pub const FEEDBACK_LABEL: &str = "odometry walk with attitude feedback";
+
+/// Whether a report runs the walk labelled `label`: the full report, or `--only` with text the
+/// label contains.
+pub fn wanted(quick: bool, only: Option<&str>, label: &str) -> bool {
+    !quick && only.is_none_or(|text| label.contains(text))
+}
+
+/// The same walk with `control.attitude.enabled` on (the feedback's own slip tables then
+/// correct the odometry).
+pub fn execute_with_feedback(config: &RobotConfig) -> anyhow::Result<OdometryWalk> {
+    let mut config = config.clone();
+    config.control.attitude.enabled = true;
+    let walk = execute(&config)?;
+    Ok(OdometryWalk {
+        label: FEEDBACK_LABEL,
+        ..walk
+    })
 }
 
 /// Walks the script on a fresh robot and measures the drift.
@@ -121,7 +138,7 @@ pub fn measure(samples: &[TickSample]) -> OdometryWalk {
     let percent = |e: f64| 100.0 * e / distance_m.max(1e-9);
     let yaw_error_deg = (odo_yaw_rad - truth_yaw_rad).to_degrees();
     OdometryWalk {
-        label: "odometry walk",
+        label: LABEL,
         duration_s,
         distance_m,
         estimated_distance_m: last.record.odometry.distance_m - o0.distance_m,
@@ -146,11 +163,12 @@ pub fn markdown(walk: &OdometryWalk) -> String {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## Odometry walk (trot 2 Hz, straight, left turn, straight, right turn, straight)\n\n\
+        "## {} (trot 2 Hz, straight, left turn, straight, right turn, straight)\n\n\
          {:.1} m walked in {:.0} s (odometry: {:.1} m); position drift {:.2} m = {:.1} % of the \
          distance at the end, at most {:.2} m = {:.1} % along the way; yaw {:+.1}° of {:+.1}°, \
          {:.2}°/min (targets: {MAX_DRIFT_PERCENT} % and {MAX_YAW_DRIFT_DEG_PER_MIN}°/min). The \
          plant's true yaw rate sampled once a tick (not averaged over it) sums to {:+.1}°.\n",
+        capitalised(walk.label),
         walk.distance_m,
         walk.duration_s,
         walk.estimated_distance_m,
@@ -164,4 +182,12 @@ pub fn markdown(walk: &OdometryWalk) -> String {
         walk.sampled_truth_yaw_deg,
     );
     md
+}
+
+/// `label` with its first letter in upper case, for a heading.
+fn capitalised(label: &str) -> String {
+    let mut chars = label.chars();
+    chars.next().map_or(String::new(), |first| {
+        first.to_uppercase().chain(chars).collect()
+    })
 }

@@ -21,6 +21,8 @@ struct ReportFile<'a> {
     terrain: Option<super::terrain_runs::TerrainSummary>,
     /// The odometry walk against the ground truth (null when `--quick` or `--only` left it out).
     odometry_walk: Option<super::odometry_run::OdometryWalk>,
+    /// The same walk with the attitude feedback on (null likewise).
+    odometry_walk_feedback: Option<super::odometry_run::OdometryWalk>,
     runs: &'a [RunResult],
 }
 
@@ -66,12 +68,16 @@ pub fn run(
         );
         results.push(result);
     }
-    let odometry_walk = super::odometry_run::wanted(quick, only)
-        .then(|| super::odometry_run::execute(config))
+    use super::odometry_run::{self as walks, FEEDBACK_LABEL, LABEL};
+    let odometry_walk = walks::wanted(quick, only, LABEL)
+        .then(|| walks::execute(config))
         .transpose()?;
-    if let Some(walk) = &odometry_walk {
+    let odometry_walk_feedback = walks::wanted(quick, only, FEEDBACK_LABEL)
+        .then(|| walks::execute_with_feedback(config))
+        .transpose()?;
+    for walk in odometry_walk.iter().chain(&odometry_walk_feedback) {
         simulated_s += walk.duration_s;
-        eprintln!("{}", super::odometry_run::markdown(walk).trim());
+        eprintln!("{}", walks::markdown(walk).trim());
     }
     let wall_s = started.elapsed().as_secs_f64();
     let mut all: Vec<f32> = results
@@ -98,6 +104,7 @@ pub fn run(
         tick_compute_us,
         terrain: super::terrain_runs::summary(&results),
         odometry_walk: odometry_walk.clone(),
+        odometry_walk_feedback: odometry_walk_feedback.clone(),
         runs: &results,
     };
     let json = serde_json::to_string_pretty(&file)?;
@@ -106,8 +113,10 @@ pub fn run(
         out.join("report.md"),
         markdown(&results, wall_s, simulated_s)
             + &odometry_walk
-                .as_ref()
-                .map_or(String::new(), super::odometry_run::markdown),
+                .iter()
+                .chain(&odometry_walk_feedback)
+                .map(walks::markdown)
+                .collect::<String>(),
     )
     .context("cannot write report.md")?;
     let plot = |name: &str, draw: plots::Plot| {
