@@ -67,9 +67,8 @@ fn a_far_oversized_put_leaves_memory_flat_and_the_robot_working() {
 /// robot's own state is bounded (see the robot crate's `operator_tokens` test), and zenoh keeps
 /// a key-expression entry per distinct key a peer declared until that peer's session closes
 /// (zenoh 1.10 never withdraws them; see the README's Security section). So repeated rounds
-/// from new sessions reuse that memory: once the first rounds have grown zenoh's pools to their
-/// working size, RSS after the sixth round is within allocator noise of where the fourth left
-/// it, well below what keeping the mappings would cost.
+/// from new sessions reuse that memory: over five more rounds RSS grows by the allocator's and
+/// zenoh's pool jumps only, well below what keeping the mappings would cost.
 #[test]
 fn churning_operator_tokens_leave_memory_flat() {
     let robot = RobotProc::start(RobotSpec::peer(&unique_id("tokens")));
@@ -94,18 +93,20 @@ fn churning_operator_tokens_leave_memory_flat() {
         std::thread::sleep(Duration::from_millis(500));
         settled_rss(&robot, &observer)
     };
-    // The pools settle over a few rounds, in jumps (measured on a shared 2-core machine: 45.7,
-    // 46.5, 48.1, 52.0, 52.3, 52.7 MB; an earlier run grew 3.4 and 2.2 MB over rounds 1 to 3),
-    // so the bar looks at the last two of six rounds.
+    // zenoh's pools and the allocator grow in jumps of 3 to 5 MB at random rounds, flat (under
+    // 1 MB) in between (measured on a shared 2-core machine: 45.7, 46.5, 48.1, 52.0, 52.3, 52.7;
+    // 42.1, 42.8, 46.1, 46.5, 49.7, 52.1; 42.1, 42.9, 43.3, 48.3, 48.5, 48.8 MB). A bar on two
+    // rounds meets two jumps now and then (5.6 MB against 5), so the bar is on all five rounds
+    // after the first: kept rather than reused, their mappings would be 5 x 4000 x 1.3 KB =
+    // 26 MB, and the most the jumps added was 9.3 MB, so half of 26 separates the two.
     let rss_mb: Vec<f64> = (0..6).map(|k| round(4000 * k)).collect();
     eprintln!("robot RSS after each round of 4000 operator tokens: {rss_mb:.1?} MB");
-    let (earlier, last) = (rss_mb[3], rss_mb[5]);
-    // Kept rather than reused, the mappings of the last two rounds would be about 8000 x 1.3 KB
-    // = 10 MB; allocator noise between rounds is a few MB, so half of that separates the two.
+    let (first, last) = (rss_mb[0], rss_mb[5]);
+    let kept_mb = 5.0 * 4000.0 * 1.3 / 1000.0;
     assert!(
-        last - earlier < 5.0,
-        "the robot kept growing: {rss_mb:.1?} MB (kept, the last two rounds' key mappings \
-         would add about 10 MB)"
+        last - first < 0.5 * kept_mb,
+        "the robot kept growing: {rss_mb:.1?} MB (kept, the last five rounds' key mappings \
+         would add about {kept_mb:.0} MB)"
     );
     assert_still_obeys(&robot, &observer);
 }
