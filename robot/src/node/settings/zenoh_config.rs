@@ -48,7 +48,8 @@ impl ZenohSettings {
             self.max_message_bytes.to_string(),
         )];
         if let Some(mode) = self.mode_to_set(from_file) {
-            keys.push(("mode", mode_json(mode).to_string()));
+            // A unit variant serialises to its lowercase name: it cannot fail.
+            keys.push(("mode", serde_json::to_string(&mode).unwrap_or_default()));
         }
         for (key, on) in self.scouting_to_set(from_file) {
             keys.push((key, on.to_string()));
@@ -58,11 +59,7 @@ impl ZenohSettings {
 
     /// The table's mode, else none over a file (the file's stands), else peer.
     fn mode_to_set(&self, from_file: bool) -> Option<ZenohMode> {
-        match (self.mode, from_file) {
-            (Some(mode), _) => Some(mode),
-            (None, true) => None,
-            (None, false) => Some(ZenohMode::Peer),
-        }
+        given_or_built_in(self.mode, from_file, || ZenohMode::Peer)
     }
 
     /// Each scouting switch the table gives, else none over a file (the file's stands), else
@@ -74,10 +71,8 @@ impl ZenohSettings {
         ];
         scouting
             .into_iter()
-            .filter_map(|(key, given, built_in)| match (given, from_file) {
-                (Some(on), _) => Some((key, on)),
-                (None, true) => None,
-                (None, false) => Some((key, built_in)),
+            .filter_map(|(key, given, built_in)| {
+                given_or_built_in(given, from_file, || built_in).map(|on| (key, on))
             })
             .collect()
     }
@@ -85,15 +80,13 @@ impl ZenohSettings {
     /// The table's listeners, else none over a file (the file's stand), else the built-in ones
     /// for the mode `config` now holds.
     fn listen_to_set(&self, config: &zenoh::Config, from_file: bool) -> Option<Vec<String>> {
-        match (&self.listen, from_file) {
-            (Some(endpoints), _) => Some(endpoints.clone()),
-            (None, true) => None,
+        given_or_built_in(self.listen.clone(), from_file, || {
             // A client does not listen unless told to.
-            (None, false) => match self.effective_mode(config) {
-                ZenohMode::Peer => Some(vec![Self::BUILT_IN_LISTEN.to_string()]),
-                ZenohMode::Client => Some(Vec::new()),
-            },
-        }
+            match self.effective_mode(config) {
+                ZenohMode::Peer => vec![Self::BUILT_IN_LISTEN.to_string()],
+                ZenohMode::Client => Vec::new(),
+            }
+        })
     }
 }
 
@@ -119,12 +112,14 @@ fn warn_if_the_files_listeners_are_dropped(config: &zenoh::Config) {
     }
 }
 
-/// The JSON5 value zenoh's `mode` key takes.
-fn mode_json(mode: ZenohMode) -> &'static str {
-    match mode {
-        ZenohMode::Peer => "\"peer\"",
-        ZenohMode::Client => "\"client\"",
-    }
+/// What a key is set to: the table's value, else nothing over a config file (the file's
+/// stands), else the built-in one.
+fn given_or_built_in<T>(
+    given: Option<T>,
+    from_file: bool,
+    built_in: impl FnOnce() -> T,
+) -> Option<T> {
+    given.or_else(|| (!from_file).then(built_in))
 }
 
 /// The endpoints as the JSON5 list zenoh's `*/endpoints` keys take.
