@@ -6,11 +6,12 @@
 //! `cargo run --release -p stoch-robot --example turn_envelope -- LAW FREQUENCY_HZ [TURN...]`,
 //! LAW `default` or `backward` (`[control.turning] inner_side_backward`).
 
-use stoch_protocol::{Gait, Setpoints};
 use stoch_robot::config::RobotConfig;
-use stoch_robot::sim_report::SimRun;
+use stoch_robot::sim_report::runs::{self, RunKind, RunSpec};
 
 const DEFAULT_TURNS: [f64; 9] = [0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8, 1.0];
+/// The measured window after the report's 3 s of settling, s.
+const WINDOW_S: f64 = 6.0;
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -36,48 +37,37 @@ fn main() -> anyhow::Result<()> {
         turns.extend(DEFAULT_TURNS);
     }
     for turn in turns {
-        let [forward_m_s, yaw_rad_s] = measure(inner_side_backward, frequency_hz, turn)?;
+        let [forward_m_s, yaw_rad_s, radius_m] = measure(inner_side_backward, frequency_hz, turn)?;
         let law = if inner_side_backward {
             "backward"
         } else {
             "default"
         };
-        // No radius without a yaw rate to speak of.
-        let radius = if yaw_rad_s.abs() > 1e-3 {
-            format!("{:.2} m", (forward_m_s / yaw_rad_s).abs())
-        } else {
-            "none".to_string()
-        };
         println!(
             "{law} law, {frequency_hz} Hz, turn {turn:+.3}: forward {forward_m_s:+.3} m/s, \
-             yaw {yaw_rad_s:+.3} rad/s, radius {radius}"
+             yaw {yaw_rad_s:+.3} rad/s, radius {radius_m:.2} m"
         );
     }
     Ok(())
 }
 
-/// Mean true forward speed along the heading and yaw rate of one walk.
-fn measure(inner_side_backward: bool, frequency_hz: f64, turn: f64) -> anyhow::Result<[f64; 2]> {
+/// The report's own turn run (`runs::execute`, `RunKind::Turn`: 3 s settle, then a 6 s window):
+/// forward speed along the heading, yaw rate from the heading's change, and turning radius
+/// (infinite under the report's 0.05 rad/s).
+fn measure(inner_side_backward: bool, frequency_hz: f64, turn: f64) -> anyhow::Result<[f64; 3]> {
     let mut config = RobotConfig::default();
     config.control.turning.inner_side_backward = inner_side_backward;
-    let mut sim = SimRun::new(&config)?;
-    sim.setpoints(Setpoints {
-        gait: Gait::Trot,
+    let spec = RunSpec {
+        kind: RunKind::Turn,
         frequency_hz,
-        amplitude: 1.0,
         turn,
-        ..config.setpoints
-    });
-    if !sim.start_walking() {
-        anyhow::bail!("the robot did not reach walk");
-    }
-    sim.run_for(3.0, |_| {});
-    let (mut forward, mut yaw, mut ticks) = (0.0, 0.0, 0.0);
-    sim.run_for(6.0, |s| {
-        let t = &s.truth;
-        forward += t.velocity_m_s[0] * t.yaw_rad.cos() + t.velocity_m_s[1] * t.yaw_rad.sin();
-        yaw += t.yaw_rate_rad_s;
-        ticks += 1.0;
-    });
-    Ok([forward / ticks, yaw / ticks])
+        measure_s: WINDOW_S,
+        ..RunSpec::BASE
+    };
+    let m = runs::execute(&config, &spec)?.metrics;
+    Ok([
+        m.forward_speed_m_s,
+        m.yaw_rate_rad_s,
+        m.turning_radius_m.unwrap_or(f64::NAN),
+    ])
 }
