@@ -8,8 +8,9 @@
 //! is a robot config file, e.g. `[control.attitude]` `enabled = true` and
 //! `[hardware.sim.physics.terrain]` `kind = "rough"`.
 
-use stoch_protocol::{Gait, Setpoints};
+use stoch_protocol::Setpoints;
 use stoch_robot::config::RobotConfig;
+use stoch_robot::sim_report::runs::RunSpec;
 use stoch_robot::sim_report::SimRun;
 
 const BINS: usize = 50;
@@ -21,19 +22,21 @@ fn main() -> anyhow::Result<()> {
         None => RobotConfig::default(),
     };
     let mut sim = SimRun::new(&config)?;
+    // The report's reference run: trot at 2 Hz, full stride, straight, 3 s settle, 20 s window.
+    let base = RunSpec::BASE;
     sim.setpoints(Setpoints {
-        gait: Gait::Trot,
-        frequency_hz: 2.0,
-        amplitude: 1.0,
-        turn: 0.0,
+        gait: base.gait,
+        frequency_hz: base.frequency_hz,
+        amplitude: base.amplitude,
+        turn: base.turn,
         ..config.setpoints
     });
     if !sim.start_walking() {
         anyhow::bail!("the robot did not reach walk");
     }
-    sim.run_for(3.0, |_| {});
+    sim.run_for(base.settle_s, |_| {});
     let mut samples: Vec<(usize, [f64; 2])> = Vec::new();
-    sim.run_for(20.0, |s| {
+    sim.run_for(base.measure_s, |s| {
         let turns = s.record.cpg.phase_rad[0] / std::f64::consts::TAU;
         let bin = ((turns * BINS as f64) as usize).min(BINS - 1);
         let angles = [

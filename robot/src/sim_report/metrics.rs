@@ -170,16 +170,16 @@ impl Accumulator {
         self.first.get_or_insert(sample);
         self.last = Some(sample);
         self.n += 1;
-        self.track_trunk(s, yaw);
+        self.track_trunk(s);
         self.track_feet(s);
         self.previous_contact = truth.contacts;
         self.track_joints(s, last_time_s);
     }
 
     /// The trunk's speed in its heading frame, attitude and height.
-    fn track_trunk(&mut self, s: &TickSample, yaw: f64) {
+    fn track_trunk(&mut self, s: &TickSample) {
         let truth = &s.truth;
-        let (sin, cos) = yaw.sin_cos();
+        let (sin, cos) = truth.yaw_rad.sin_cos();
         let [vx, vy, _] = truth.velocity_m_s;
         self.forward_sum += vx * cos + vy * sin;
         self.lateral_sum += -vx * sin + vy * cos;

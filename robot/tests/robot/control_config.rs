@@ -319,8 +319,6 @@ fn a_robots_own_slip_table_is_not_paired_with_the_shipped_feedback_table() {
     assert_eq!(config.control.odometry.slip_scale.len(), 1);
     assert!(config.control.odometry.attitude_slip_scale.is_empty());
     // An unknown key in the section is still refused with its name.
-    let error = RobotConfig::from_toml("[control.odometry]\nslip_scales = {}\n")
-        .expect_err("unknown key")
-        .to_string();
+    let error = error_of("[control.odometry]\nslip_scales = {}\n");
     assert!(error.contains("slip_scales"), "{error}");
 }

@@ -495,5 +495,6 @@ fn with_the_attitude_feedback_on_its_own_slip_tables_replace_the_open_loop_ones(
     let defaults = OdometryConfig::default();
     assert!(defaults.open_loop_only_gaits().is_empty());
     let shipped = SlipScale::new(&defaults, true);
-    assert!((shipped.scale(Gait::Trot, 2.0, 1.0, 0.0) - 0.554).abs() < 1e-12);
+    let at_2_hz = stoch_robot::core::config::default_trot_attitude_slip_scale().forward_scale[2];
+    assert!((shipped.scale(Gait::Trot, 2.0, 1.0, 0.0) - at_2_hz).abs() < 1e-12);
 }

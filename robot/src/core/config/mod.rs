@@ -178,9 +178,10 @@ impl ControlConfig {
         Some(format!(
             "{prefix}attitude.enabled is on, and the odometry's slip tables for {} were measured \
              with it off ({prefix}odometry.slip_scale, with no \
-             {prefix}odometry.attitude_slip_scale for them): with the feedback the feet slip differently and the odometry can read the \
-             speed about 18 % high (cmd/velocity then walks slower than asked); measure \
-             {prefix}odometry.attitude_slip_scale for this robot",
+             {prefix}odometry.attitude_slip_scale for them): with the feedback the feet slip \
+             differently and the odometry can read the speed about 18 % high (cmd/velocity then \
+             walks slower than asked); measure {prefix}odometry.attitude_slip_scale for this \
+             robot",
             names.join(", ")
         ))
     }

@@ -98,7 +98,7 @@ fn churning_operator_tokens_leave_memory_flat() {
     // 42.1, 42.8, 46.1, 46.5, 49.7, 52.1; 42.1, 42.9, 43.3, 48.3, 48.5, 48.8 MB). A bar on two
     // rounds meets two jumps now and then (5.6 MB against 5), so the bar is on all five rounds
     // after the first: kept rather than reused, their mappings would be 5 x 4000 x 1.3 KB =
-    // 26 MB, and the most the jumps added was 9.3 MB, so half of 26 separates the two.
+    // 26 MB, and the most the jumps added was 10.0 MB, so half of 26 separates the two.
     let rss_mb: Vec<f64> = (0..6).map(|k| round(4000 * k)).collect();
     eprintln!("robot RSS after each round of 4000 operator tokens: {rss_mb:.1?} MB");
     let (first, last) = (rss_mb[0], rss_mb[5]);
