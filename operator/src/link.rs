@@ -97,6 +97,38 @@ pub async fn publish_as(
         .map_err(|e| zerr(&format!("could not publish on {key}"), e))
 }
 
+/// Waits until a subscriber for `key` is known to this session, or `deadline` passes; returns
+/// whether one is. A put before that goes nowhere: seeing a robot's liveliness token does not
+/// mean its command subscribers have reached this session yet (on a loaded machine, over TLS,
+/// a one-shot `send` lost its command that way).
+pub async fn wait_for_subscriber(session: &Session, key: &str, deadline: Instant) -> Result<bool> {
+    let publisher = session
+        .declare_publisher(key.to_string())
+        .await
+        .map_err(|e| zerr(&format!("could not declare a publisher on {key}"), e))?;
+    let listener = publisher
+        .matching_listener()
+        .await
+        .map_err(|e| zerr(&format!("could not watch the subscribers of {key}"), e))?;
+    if matched_now(&publisher).await {
+        return Ok(true);
+    }
+    loop {
+        match tokio::time::timeout_at(deadline, listener.recv_async()).await {
+            Ok(Ok(status)) if status.matching() => return Ok(true),
+            Ok(Ok(_)) => {}
+            Ok(Err(_)) | Err(_) => return Ok(matched_now(&publisher).await),
+        }
+    }
+}
+
+async fn matched_now(publisher: &zenoh::pubsub::Publisher<'_>) -> bool {
+    publisher
+        .matching_status()
+        .await
+        .is_ok_and(|status| status.matching())
+}
+
 /// The subscribers that feed one robot's telemetry, status and events to a callback; dropping
 /// this undeclares them.
 pub struct RobotSubscriptions {

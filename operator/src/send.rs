@@ -10,7 +10,9 @@ use stoch_protocol::{
 };
 use tokio::time::Instant;
 
-use crate::link::{find_robot, publish_as, subscribe_status_and_events, FindError};
+use crate::link::{
+    find_robot, publish_as, subscribe_status_and_events, wait_for_subscriber, FindError,
+};
 use crate::session::{zerr, SessionOptions};
 
 /// The setting `send` changes: one command key.
@@ -259,6 +261,13 @@ async fn send_on(
     let keys = Keys::new(&robot).map_err(anyhow::Error::from)?;
     let (_subs, mut rx) = subscribe_status_and_events(session, &keys).await?;
     let kind = request.kind();
+    let deadline = Instant::now() + options.timeout;
+    if !wait_for_subscriber(session, &keys.cmd(kind), deadline).await? {
+        tracing::warn!(
+            "robot {robot} is present but no subscriber for cmd/{} reached this session; publishing anyway",
+            kind.suffix()
+        );
+    }
     match request {
         Request::Command(c) => publish_as(session, &keys, c, options.operator.as_deref()).await?,
         Request::Raw { text, .. } => {
@@ -274,7 +283,6 @@ async fn send_on(
         .map_err(|e| zerr("could not publish", e))?,
     }
     tracing::info!("published {} = {}", kind.suffix(), options.value);
-    let deadline = Instant::now() + options.timeout;
     let mut last_status: Option<Status> = None;
     // A status sent before the robot handled the command can already look like it in force.
     // For most commands that is true anyway; a reset with nothing latched is refused, so an
