@@ -6,7 +6,6 @@ use stoch_hardware::SimHardware;
 use stoch_protocol::status::{Event, RobotMode, Status};
 use stoch_protocol::{sender_attachment, Command, Format, Heartbeat, Keys, Mode};
 use stoch_robot::config::RobotConfig;
-use stoch_robot::core::Controller;
 use stoch_robot::node::commands::NodeShared;
 use stoch_robot::node::events::to_event;
 use stoch_robot::runtime::control_loop::{channels, ControlLoop, StampedEvent, TickTiming};
@@ -33,7 +32,7 @@ impl AuthorityRig {
     pub fn new() -> Self {
         let config = RobotConfig::default();
         let hardware = SimHardware::new(&config.hardware, 121).expect("the simulated robot starts");
-        let controller = Controller::new(&config.control).expect("valid");
+        let controller = crate::common::controller();
         let initial = DesiredState {
             setpoints: config.setpoints,
             ..DesiredState::default()

@@ -6,7 +6,6 @@ use stoch_hardware::SimHardware;
 use stoch_protocol::status::RobotMode;
 use stoch_protocol::Mode;
 use stoch_robot::config::RobotConfig;
-use stoch_robot::core::Controller;
 use stoch_robot::node::commands::NodeShared;
 use stoch_robot::runtime::control_loop::{channels, ControlLoop, TickTiming};
 use stoch_robot::runtime::{DesiredState, TickRecord};
@@ -31,7 +30,7 @@ impl CommandRig {
     fn new() -> Self {
         let config = RobotConfig::default();
         let hardware = SimHardware::new(&config.hardware, 121).expect("sim");
-        let controller = Controller::new(&config.control).expect("valid");
+        let controller = crate::common::controller();
         let initial = DesiredState {
             setpoints: config.setpoints,
             ..DesiredState::default()
