@@ -3,8 +3,9 @@
 //! window after 3 s of settling, at amplitude 1. It shows which (forward, yaw) pairs the trot can
 //! walk at all (SIMULATION.md, section Velocity commands).
 //!
-//! `cargo run --release -p stoch-robot --example turn_envelope -- LAW FREQUENCY_HZ [TURN...]`,
-//! LAW `default` or `backward` (`[control.turning] inner_side_backward`).
+//! `cargo run --release -p stoch-robot --example turn_envelope -- [--config FILE] LAW FREQUENCY_HZ
+//! [TURN...]`, LAW `default` or `backward` (`[control.turning] inner_side_backward`); FILE is a
+//! robot config (every key optional) the runs start from.
 
 use stoch_robot::config::RobotConfig;
 use stoch_robot::sim_report::runs::{self, RunKind, RunSpec};
@@ -14,7 +15,16 @@ const DEFAULT_TURNS: [f64; 9] = [0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8, 1.0];
 const WINDOW_S: f64 = 6.0;
 
 fn main() -> anyhow::Result<()> {
-    let mut args = std::env::args().skip(1);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut config = RobotConfig::default();
+    if let Some(at) = args.iter().position(|a| a == "--config") {
+        let Some(path) = args.get(at + 1).cloned() else {
+            anyhow::bail!("--config needs a file");
+        };
+        config = RobotConfig::load(std::path::Path::new(&path))?;
+        args.drain(at..=at + 1);
+    }
+    let mut args = args.into_iter();
     let inner_side_backward = match args.next().as_deref() {
         Some("backward") => true,
         Some("default") | None => false,
@@ -37,7 +47,8 @@ fn main() -> anyhow::Result<()> {
         turns.extend(DEFAULT_TURNS);
     }
     for turn in turns {
-        let [forward_m_s, yaw_rad_s, radius_m] = measure(inner_side_backward, frequency_hz, turn)?;
+        let [forward_m_s, yaw_rad_s, radius_m] =
+            measure(&config, inner_side_backward, frequency_hz, turn)?;
         let law = if inner_side_backward {
             "backward"
         } else {
@@ -54,8 +65,13 @@ fn main() -> anyhow::Result<()> {
 /// The report's own turn run (`runs::execute`, `RunKind::Turn`: 3 s settle, then a 6 s window):
 /// forward speed along the heading, yaw rate from the heading's change, and turning radius
 /// (infinite under the report's 0.05 rad/s).
-fn measure(inner_side_backward: bool, frequency_hz: f64, turn: f64) -> anyhow::Result<[f64; 3]> {
-    let mut config = RobotConfig::default();
+fn measure(
+    config: &RobotConfig,
+    inner_side_backward: bool,
+    frequency_hz: f64,
+    turn: f64,
+) -> anyhow::Result<[f64; 3]> {
+    let mut config = config.clone();
     config.control.turning.inner_side_backward = inner_side_backward;
     let spec = RunSpec {
         kind: RunKind::Turn,

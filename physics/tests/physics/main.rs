@@ -3,6 +3,7 @@
 //! terrains and the pushes.
 
 mod imu;
+mod mirror;
 mod push;
 mod stand;
 mod terrain;
@@ -36,7 +37,26 @@ pub fn walk(
     turn: f64,
     seconds: f64,
 ) -> Vec<TickSample> {
-    let mut sim = run();
+    walk_on(
+        &RobotConfig::default(),
+        gait,
+        frequency_hz,
+        amplitude,
+        turn,
+        seconds,
+    )
+}
+
+/// [`walk`] on the robot `config` describes.
+pub fn walk_on(
+    config: &RobotConfig,
+    gait: Gait,
+    frequency_hz: f64,
+    amplitude: f64,
+    turn: f64,
+    seconds: f64,
+) -> Vec<TickSample> {
+    let mut sim = SimRun::new(config).expect("the physics robot starts");
     sim.setpoints(Setpoints {
         gait,
         frequency_hz,

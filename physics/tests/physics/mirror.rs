@@ -1,0 +1,84 @@
+//! The robot is its own mirror image: the trot started on its other diagonal walks the mirror
+//! image of the trot, once every servo's neutral pulse is a whole PCA9685 count. With 1500 µs
+//! (307.37 counts at 50.03 Hz) the pulses round 1.84 µs short and the right side's servos are
+//! mounted mirrored, so the two sides stand a third of a degree apart and the walk drifts from
+//! its mirror image (SIMULATION.md, section Velocity commands: the cause of the turns' left/right
+//! difference). The controller's commands mirror to rounding (1e-15 rad), but the plant is not
+//! mirror-symmetric to the bit (most likely its iterative contact solver, which takes the feet in
+//! a fixed order): the joints of the two runs differ by about 1e-4 rad from the first ticks, and
+//! the walk amplifies that. So they are mirror images within a bar, not to the bit.
+
+use super::*;
+use stoch_robot::core::servo::PwmTiming;
+
+/// The default robot with every neutral pulse (the controller's and the simulated servos')
+/// moved to the nearest whole count, and the trot's diagonals in the given order.
+fn robot(neutral_on_a_count: bool, offsets_cycles: [f64; 4]) -> RobotConfig {
+    let mut config = RobotConfig::default();
+    let pwm = PwmTiming::new(
+        config.control.pwm.oscillator_hz,
+        config.control.pwm.frequency_hz,
+    );
+    let on_a_count = |us: f64| f64::from(pwm.counts(us)) / pwm.counts_per_us;
+    if neutral_on_a_count {
+        let s = &mut config.control.servos;
+        for servo in [
+            &mut s.fl_hip,
+            &mut s.fl_knee,
+            &mut s.fr_hip,
+            &mut s.fr_knee,
+            &mut s.hl_hip,
+            &mut s.hl_knee,
+            &mut s.hr_hip,
+            &mut s.hr_knee,
+        ] {
+            servo.neutral_us = on_a_count(servo.neutral_us);
+        }
+        for servo in &mut config.hardware.sim.servos {
+            servo.neutral_us = on_a_count(servo.neutral_us);
+        }
+    }
+    config.control.gaits.trot.offsets_cycles = offsets_cycles;
+    config
+}
+
+/// The largest |y + y'| (m) and |yaw + yaw'| (rad) over 4 s of a trot at 2 Hz (after 2 s of
+/// settling) and of its mirror: zero for a mirror-symmetric robot and solver.
+fn mirror_error(neutral_on_a_count: bool) -> (f64, f64) {
+    let trot = |offsets| {
+        walk_on(
+            &robot(neutral_on_a_count, offsets),
+            Gait::Trot,
+            2.0,
+            1.0,
+            0.0,
+            4.0,
+        )
+    };
+    let (a, b) = (trot([0.0, 0.5, 0.5, 0.0]), trot([0.5, 0.0, 0.0, 0.5]));
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(&b)
+        .fold((0.0_f64, 0.0_f64), |(lateral, yaw), (a, b)| {
+            (
+                lateral.max((a.truth.position_m[1] + b.truth.position_m[1]).abs()),
+                yaw.max(stoch_protocol::angle::wrap_to_pi(a.truth.yaw_rad + b.truth.yaw_rad).abs()),
+            )
+        })
+}
+
+#[test]
+fn the_trot_on_its_other_diagonal_is_its_mirror_image_once_the_pulses_round_alike() {
+    // Measured: 12 mm and 0.018 rad on a count; 29 mm and 0.133 rad at 1500 µs.
+    let (aligned_m, aligned_rad) = mirror_error(true);
+    let (_, nominal_rad) = mirror_error(false);
+    assert!(
+        aligned_m < 0.025 && aligned_rad < 0.035,
+        "on a count the trot should mirror within 25 mm and 0.035 rad: {aligned_m} m, {aligned_rad} rad"
+    );
+    assert!(
+        nominal_rad > 3.0 * aligned_rad,
+        "at 1500 µs the heading should drift from the mirror image several times as far: \
+         {nominal_rad} rad against {aligned_rad} rad"
+    );
+}
