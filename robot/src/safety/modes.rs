@@ -7,15 +7,19 @@
 //! - `sit`: ramp to the rest pose, then relax.
 //! - `estop`: outputs off at once, latched until `reset` (which leads to `relax`).
 //!
-//! The watchdog and faults act here too, so one place decides what the servos do.
+//! The watchdog and faults act here too, so one place decides what the servos do. The requests
+//! and those reactions (`handle_request`, `enforce`) are in `modes/requests.rs`; this file has
+//! the types, the tick and what each mode does with the servos (`advance`).
 
 use super::config::SafetyConfig;
-use super::events::{FaultCode, FaultSet, LoopEvent, ModeReason, RefusalReason};
+use super::events::{FaultSet, LoopEvent, ModeReason};
 use super::ramp::{Pose, PoseRamp};
 use crate::core::{Controller, FootPosition};
 use crate::runtime::mode_requests::TakenRequests;
 use stoch_protocol::status::{RobotMode, Watchdog};
 use stoch_protocol::{Mode, Setpoints};
+
+mod requests;
 
 /// What the servos should do this tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,10 +112,6 @@ fn at_rest(setpoints: &Setpoints, height_m: f64) -> Setpoints {
     }
 }
 
-fn has_stuck_joint(faults: FaultSet) -> bool {
-    faults.iter().any(|f| matches!(f, FaultCode::StuckJoint(_)))
-}
-
 impl ModeMachine {
     pub fn new(config: &SafetyConfig) -> Self {
         ModeMachine {
@@ -202,14 +202,6 @@ impl ModeMachine {
         }
     }
 
-    fn refuse(&self, requested: Mode, why: RefusalReason, emit: &mut impl FnMut(LoopEvent)) {
-        emit(LoopEvent::RequestRefused {
-            requested,
-            mode: self.state.mode(),
-            why,
-        });
-    }
-
     fn begin_stand(
         &mut self,
         inputs: &ModeInputs,
@@ -254,98 +246,6 @@ impl ModeMachine {
         }
     }
 
-    /// From walking, first bring stride and frequency to zero; elsewhere act at once.
-    fn stop_then(
-        &mut self,
-        after: AfterStop,
-        inputs: &ModeInputs,
-        controller: &Controller,
-        reason: ModeReason,
-        emit: &mut impl FnMut(LoopEvent),
-    ) {
-        self.walk_after_stand = false;
-        match (self.state, after) {
-            (State::Walking { stopping: None }, _) => {
-                self.state = State::Walking {
-                    stopping: Some((inputs.now_s, after)),
-                }
-            }
-            (
-                State::Walking {
-                    stopping: Some((since, _)),
-                },
-                _,
-            ) => {
-                self.state = State::Walking {
-                    stopping: Some((since, after)),
-                }
-            }
-            (State::Standing(_), AfterStop::Stand) => {}
-            (_, AfterStop::Stand) => {
-                if !self.begin_stand(inputs, controller, reason, emit) {
-                    self.refuse(Mode::Stand, RefusalReason::NoMeasuredPose, emit);
-                }
-            }
-            (State::Sitting(_), AfterStop::Sit) => {}
-            (_, AfterStop::Sit) => self.begin_sit(inputs, controller, reason, emit),
-        }
-    }
-
-    fn handle_request(
-        &mut self,
-        mode: Mode,
-        inputs: &ModeInputs,
-        controller: &mut Controller,
-        emit: &mut impl FnMut(LoopEvent),
-    ) {
-        let reason = ModeReason::Request;
-        match mode {
-            Mode::Estop => {
-                self.walk_after_stand = false;
-                self.go(State::Estop, reason, emit);
-            }
-            _ if inputs.shutdown => self.refuse(mode, RefusalReason::ShuttingDown, emit),
-            Mode::Reset if self.state == State::Estop => self.go(State::Relax, reason, emit),
-            Mode::Reset => self.refuse(mode, RefusalReason::NothingToReset, emit),
-            _ if self.state == State::Estop => self.refuse(mode, RefusalReason::EstopLatched, emit),
-            Mode::Relax => {
-                self.walk_after_stand = false;
-                self.go(State::Relax, reason, emit);
-            }
-            Mode::Stand => self.stop_then(AfterStop::Stand, inputs, controller, reason, emit),
-            Mode::Sit => self.stop_then(AfterStop::Sit, inputs, controller, reason, emit),
-            Mode::Walk => self.request_walk(inputs, controller, emit),
-        }
-    }
-
-    fn request_walk(
-        &mut self,
-        inputs: &ModeInputs,
-        controller: &mut Controller,
-        emit: &mut impl FnMut(LoopEvent),
-    ) {
-        if inputs.watchdog != Watchdog::Ok {
-            return self.refuse(Mode::Walk, RefusalReason::NoLiveOperator, emit);
-        }
-        if has_stuck_joint(inputs.faults) {
-            return self.refuse(Mode::Walk, RefusalReason::Faulted, emit);
-        }
-        match self.state {
-            State::Walking { .. } => self.state = State::Walking { stopping: None },
-            State::Standing(ramp) if ramp.is_done() => {
-                self.start_walking(inputs, controller, ModeReason::Request, emit)
-            }
-            State::Standing(_) => self.walk_after_stand = true,
-            _ => {
-                if self.begin_stand(inputs, controller, ModeReason::Request, emit) {
-                    self.walk_after_stand = true;
-                } else {
-                    self.refuse(Mode::Walk, RefusalReason::NoMeasuredPose, emit);
-                }
-            }
-        }
-    }
-
     fn start_walking(
         &mut self,
         inputs: &ModeInputs,
@@ -359,61 +259,6 @@ impl ModeMachine {
             .unwrap_or_else(|| Self::pose_at_height(controller, inputs.setpoints.height_m));
         controller.start_from_pose(&inputs.setpoints, &pose);
         self.go(State::Walking { stopping: None }, reason, emit);
-    }
-
-    /// Reactions that no request can override: faults, shutdown and the watchdog.
-    fn enforce(
-        &mut self,
-        inputs: &ModeInputs,
-        controller: &Controller,
-        emit: &mut impl FnMut(LoopEvent),
-    ) {
-        if inputs.new_faults.contains(FaultCode::ServoBoard) {
-            self.walk_after_stand = false;
-            self.go(State::Estop, ModeReason::Fault, emit);
-            return;
-        }
-        if inputs.shutdown && !matches!(self.state, State::Relax | State::Estop | State::Sitting(_))
-        {
-            self.stop_then(
-                AfterStop::Sit,
-                inputs,
-                controller,
-                ModeReason::Shutdown,
-                emit,
-            );
-        }
-        let walking = matches!(self.state, State::Walking { stopping: None });
-        if walking && has_stuck_joint(inputs.new_faults) {
-            self.stop_then(
-                AfterStop::Stand,
-                inputs,
-                controller,
-                ModeReason::Fault,
-                emit,
-            );
-        }
-        match inputs.watchdog {
-            Watchdog::OperatorLostStand if walking || self.walk_after_stand => self.stop_then(
-                AfterStop::Stand,
-                inputs,
-                controller,
-                ModeReason::Watchdog,
-                emit,
-            ),
-            Watchdog::OperatorLostSit
-                if matches!(self.state, State::Standing(_) | State::Walking { .. }) =>
-            {
-                self.stop_then(
-                    AfterStop::Sit,
-                    inputs,
-                    controller,
-                    ModeReason::Watchdog,
-                    emit,
-                )
-            }
-            _ => {}
-        }
     }
 
     /// One tick: handles the request, enforces safety, and advances the current mode.
