@@ -10,10 +10,11 @@
 //! With `reuse_ca`, the CA already in the directory signs the new certificates (to add an
 //! operator's laptop later): `ca.pem` and `ca.key` are read, not written, and the robot's
 //! certificate is made only when robot hosts are given.
+//!
+//! This file has the arguments, the types and the making of the certificates (`gen_certs`);
+//! the checks of the names and hosts asked for are in `certs/checks.rs`, the writing of the
+//! files with their modes in `certs/files.rs`, and the terminal summary in `certs/summary.rs`.
 
-use std::fmt::Write as _;
-use std::io::Write as _;
-use std::net::IpAddr;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Result};
@@ -21,6 +22,13 @@ use rcgen::{
     BasicConstraints, CertificateParams, DistinguishedName, DnType, ExtendedKeyUsagePurpose, IsCa,
     Issuer, KeyPair, KeyUsagePurpose,
 };
+
+mod checks;
+mod files;
+mod summary;
+
+use checks::{check_host, clients};
+use files::{create_dir, write_file};
 
 /// The common name of the operator role's certificates (the robot's ACL matches it).
 pub const OPERATOR_CN: &str = "operator";
@@ -122,180 +130,6 @@ pub struct GeneratedCerts {
     pub days: u32,
     /// `YYYY-MM-DD`, UTC.
     pub valid_until: String,
-}
-
-impl GeneratedCerts {
-    /// The path of the file of `kind` (the first, for client files) named `name`, if written.
-    pub fn path(&self, kind: FileKind, name: Option<&str>) -> Option<&Path> {
-        self.files
-            .iter()
-            .find(|f| f.kind == kind && (name.is_none() || f.name.as_deref() == name))
-            .map(|f| f.path.as_path())
-    }
-
-    /// What was written and what to do next, for the terminal.
-    pub fn summary(&self) -> String {
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "wrote {} files in {}:",
-            self.files.len(),
-            self.dir.display()
-        );
-        let width = self
-            .files
-            .iter()
-            .map(|f| f.path.display().to_string().len())
-            .max()
-            .unwrap_or(0);
-        for f in &self.files {
-            let what = match f.kind {
-                FileKind::CaCertificate => {
-                    "the CA certificate: for the robot and every operator and viewer".to_string()
-                }
-                FileKind::CaKey => {
-                    "the CA's private key: keep it off the robot, offline if you can".to_string()
-                }
-                FileKind::RobotCertificate => format!(
-                    "the robot's certificate, for {}",
-                    self.robot_hosts.join(", ")
-                ),
-                FileKind::RobotKey => "the robot's private key".to_string(),
-                FileKind::ClientCertificate { role } => {
-                    let may = if role == OPERATOR_CN {
-                        "may command"
-                    } else {
-                        "may only read"
-                    };
-                    format!("client certificate, CN {role} ({may})")
-                }
-                FileKind::ClientKey { .. } => "its private key".to_string(),
-            };
-            let _ = writeln!(out, "  {:width$}  {what}", f.path.display().to_string());
-        }
-        let _ = writeln!(
-            out,
-            "The certificates are valid for {} days, until {} (UTC).",
-            self.days, self.valid_until
-        );
-        let host = self
-            .robot_hosts
-            .first()
-            .map(String::as_str)
-            .unwrap_or("<robot-host>");
-        let ca = self.dir.join("ca.pem").display().to_string();
-        let mut steps = Vec::new();
-        if self.path(FileKind::RobotCertificate, None).is_some() {
-            steps.push(format!(
-                "Robot: copy {ca}, {} and {} to /etc/stoch/certs/ (the key mode 600, owned by \
-                 the robot's user) and run it with deploy/zenoh/robot-mtls.json5.",
-                self.show(FileKind::RobotCertificate, None),
-                self.show(FileKind::RobotKey, None),
-            ));
-        }
-        let command = |name: &str| {
-            let cert = self.dir.join(format!("{name}.pem"));
-            let key = self.dir.join(format!("{name}.key"));
-            format!(
-                "stoch-operator --connect tls/{host}:7447 --tls-ca {ca} --tls-cert {} --tls-key {}",
-                cert.display(),
-                key.display()
-            )
-        };
-        for f in &self.files {
-            if let (FileKind::ClientCertificate { role }, Some(name)) = (f.kind, &f.name) {
-                let who = if role == OPERATOR_CN {
-                    "Operator"
-                } else {
-                    "Viewer (read-only)"
-                };
-                steps.push(format!("{who} with {name}.pem: {}", command(name)));
-            }
-        }
-        steps.push(format!(
-            "Anonymous viewers (read-only) need no certificate: stoch-operator --connect \
-             tcp/{host}:7448"
-        ));
-        let _ = writeln!(out, "\nNext steps:");
-        for (i, step) in steps.iter().enumerate() {
-            let _ = writeln!(out, "  {}. {step}", i + 1);
-        }
-        out
-    }
-
-    fn show(&self, kind: FileKind, name: Option<&str>) -> String {
-        self.path(kind, name)
-            .map(|p| p.display().to_string())
-            .unwrap_or_default()
-    }
-}
-
-/// Checks a certificate name: it becomes a file name, so the id rule applies, and it may not
-/// be `ca` or `robot`.
-fn check_name(flag: &str, name: &str) -> Result<()> {
-    stoch_protocol::validate_operator_id(name).map_err(|e| {
-        anyhow!(
-            "{flag} {name:?} is not a valid certificate name: {}",
-            e.to_string().replace("operator id", "name")
-        )
-    })?;
-    if name == "ca" || name == "robot" {
-        return Err(anyhow!(
-            "{flag} {name:?} is not a valid certificate name: {name}.pem is the {} certificate",
-            if name == "ca" { "CA's" } else { "robot's" }
-        ));
-    }
-    Ok(())
-}
-
-/// Checks a `--robot-host`: an IP address or a DNS name.
-fn check_host(host: &str) -> Result<()> {
-    if host.parse::<IpAddr>().is_ok() {
-        return Ok(());
-    }
-    let labels_ok = !host.is_empty()
-        && host.len() <= 253
-        && host.split('.').all(|label| {
-            !label.is_empty()
-                && label.len() <= 63
-                && !label.starts_with('-')
-                && !label.ends_with('-')
-                && label.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
-        });
-    if labels_ok {
-        Ok(())
-    } else {
-        Err(anyhow!(
-            "--robot-host {host:?} is neither an IP address nor a host name; host names are \
-             letters, digits and '-' in labels separated by '.', e.g. stoch.local"
-        ))
-    }
-}
-
-/// The client certificates asked for: `(name, role)`.
-fn clients(args: &GenCertsArgs) -> Result<Vec<(String, &'static str)>> {
-    let (operators, viewers) = if args.operators.is_empty() && args.viewers.is_empty() {
-        (vec![OPERATOR_CN.to_string()], vec![VIEWER_CN.to_string()])
-    } else {
-        (args.operators.clone(), args.viewers.clone())
-    };
-    let mut out: Vec<(String, &'static str)> = Vec::new();
-    for (flag, names, role) in [
-        ("--operator-cert", operators, OPERATOR_CN),
-        ("--viewer-cert", viewers, VIEWER_CN),
-    ] {
-        for name in names {
-            check_name(flag, &name)?;
-            if out.iter().any(|(n, _)| *n == name) {
-                return Err(anyhow!(
-                    "the certificate name {name:?} is given twice; every certificate needs its \
-                     own name (it names the files)"
-                ));
-            }
-            out.push((name, role));
-        }
-    }
-    Ok(out)
 }
 
 fn distinguished_name(common_name: &str, unit: Option<&str>) -> DistinguishedName {
@@ -487,52 +321,6 @@ fn existing_ca(dir: &Path) -> Result<Issuer<'static, KeyPair>> {
             dir.join("ca.pem").display()
         )
     })
-}
-
-/// Creates `dir` (mode 0700: it holds the CA's key) unless it exists.
-fn create_dir(dir: &Path) -> Result<()> {
-    if dir.is_dir() {
-        return Ok(());
-    }
-    let mut builder = std::fs::DirBuilder::new();
-    builder.recursive(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::DirBuilderExt;
-        builder.mode(0o700);
-    }
-    builder
-        .create(dir)
-        .map_err(|e| anyhow!("could not create the directory {}: {e}", dir.display()))
-}
-
-fn write_file(path: &Path, bytes: &[u8], mode: u32, force: bool) -> Result<()> {
-    let mut options = std::fs::OpenOptions::new();
-    options.write(true);
-    if force {
-        options.create(true).truncate(true);
-    } else {
-        options.create_new(true);
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.mode(mode);
-    }
-    let fail = |e: std::io::Error| anyhow!("could not write {}: {e}", path.display());
-    let mut file = options.open(path).map_err(fail)?;
-    // `mode` only applies to a new file: an overwritten key gets it too.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        file.set_permissions(std::fs::Permissions::from_mode(mode))
-            .map_err(fail)?;
-    }
-    #[cfg(not(unix))]
-    let _ = mode;
-    file.write_all(bytes).map_err(fail)?;
-    file.sync_all().map_err(fail)?;
-    Ok(())
 }
 
 /// The subcommand: makes the files and prints what it wrote.
