@@ -8,9 +8,9 @@
 //! scaled by f_max / f. The rate clamp in `limits` stays as the last line.
 
 use super::gait::GaitTable;
-use super::geometry::{LegJoints, LEG_COUNT};
+use super::geometry::LegJoints;
 use super::kinematics::LegKinematics;
-use super::trajectory::LegPath;
+use super::trajectory::{LegPath, PathWeights};
 use std::f64::consts::TAU;
 use stoch_protocol::setpoint::range::HEIGHT_M;
 use stoch_protocol::Gait;
@@ -48,25 +48,29 @@ fn bracket(unit_value: f64, samples: usize) -> (usize, usize) {
 }
 
 impl SpeedEnvelope {
-    /// Tabulates every gait; done once at start-up (about a million IK solutions).
+    /// Tabulates every gait; done once at start-up. Gaits and legs that share a path (the
+    /// trot's four legs, the trot, walk and modified trot 2, the front pair of bound, gallop and
+    /// pronk) share one tabulation: the default gaits have 5 distinct paths, 260 000 IK
+    /// solutions instead of 1.65 million (in a debug build that was 1.5 s per controller).
     pub fn build(gaits: &GaitTable, kinematics: &LegKinematics, nominal_height_m: f64) -> Self {
+        let mut tabulated: Vec<(PathWeights, PathGrid)> = Vec::new();
         let mut peaks = [[[0.0; STRIDE_SAMPLES]; HEIGHT_SAMPLES]; Gait::ALL.len()];
         for gait in Gait::ALL {
             let params = gaits.get(gait);
-            for (h, row) in peaks[gait.index()].iter_mut().enumerate() {
-                for (s, peak) in row.iter_mut().enumerate() {
-                    let stride = s as f64 / (STRIDE_SAMPLES - 1) as f64;
-                    let shift = nominal_height_m - height_at(h);
-                    *peak = (0..LEG_COUNT)
-                        .map(|leg| {
-                            let path = LegPath {
-                                weights: params.weights[leg],
-                                stride_scale: stride,
-                                height_shift_m: shift,
-                            };
-                            path_peak_rad_per_rad(&path, kinematics)
-                        })
-                        .fold(0.0, f64::max);
+            for weights in params.weights {
+                let at = match tabulated.iter().position(|(w, _)| *w == weights) {
+                    Some(at) => at,
+                    None => {
+                        let grid = path_grid(weights, kinematics, nominal_height_m);
+                        tabulated.push((weights, grid));
+                        tabulated.len() - 1
+                    }
+                };
+                let grid = &tabulated[at].1;
+                for (row, leg_row) in peaks[gait.index()].iter_mut().zip(grid) {
+                    for (peak, leg_peak) in row.iter_mut().zip(leg_row) {
+                        *peak = f64::max(*peak, *leg_peak);
+                    }
                 }
             }
         }
@@ -113,6 +117,22 @@ impl SpeedEnvelope {
     }
 }
 
+/// One leg path's peak |dq/dφ| over the grid of heights and stride scales.
+type PathGrid = [[f64; STRIDE_SAMPLES]; HEIGHT_SAMPLES];
+
+fn path_grid(weights: PathWeights, kinematics: &LegKinematics, nominal_height_m: f64) -> PathGrid {
+    std::array::from_fn(|h| {
+        std::array::from_fn(|s| {
+            let path = LegPath {
+                weights,
+                stride_scale: s as f64 / (STRIDE_SAMPLES - 1) as f64,
+                height_shift_m: nominal_height_m - height_at(h),
+            };
+            path_peak_rad_per_rad(&path, kinematics)
+        })
+    })
+}
+
 /// Peak |dq/dφ| of one path, by finite differences of IK over one cycle.
 pub fn path_peak_rad_per_rad(path: &LegPath, kinematics: &LegKinematics) -> f64 {
     let step_rad = TAU / PHASE_SAMPLES as f64;
@@ -131,4 +151,34 @@ pub fn path_peak_rad_per_rad(path: &LegPath, kinematics: &LegKinematics) -> f64 
         previous = joints;
     }
     peak
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::config::ControlConfig;
+    use crate::core::params::ControlParams;
+
+    /// The shared tabulation gives exactly what tabulating every gait's every leg gives.
+    #[test]
+    fn sharing_a_path_s_tabulation_changes_no_peak() {
+        let params = ControlParams::resolve(&ControlConfig::default()).expect("default config");
+        for gait in [Gait::Trot, Gait::Bound, Gait::Pace] {
+            let legs = params
+                .gaits
+                .get(gait)
+                .weights
+                .map(|w| path_grid(w, &params.kinematics, params.nominal_height_m));
+            for h in 0..HEIGHT_SAMPLES {
+                for s in 0..STRIDE_SAMPLES {
+                    let each_leg = legs.iter().map(|grid| grid[h][s]).fold(0.0, f64::max);
+                    assert_eq!(
+                        params.envelope.peaks[gait.index()][h][s].to_bits(),
+                        each_leg.to_bits(),
+                        "{gait:?} height {h} stride {s}"
+                    );
+                }
+            }
+        }
+    }
 }
