@@ -92,7 +92,8 @@ pub enum Cmd {
         /// velocity two numbers, forward speed in m/s and yaw rate in rad/s (positive left)
         #[arg(allow_negative_numbers = true, required = true, num_args = 1..=2, value_name = "VALUE")]
         value: Vec<String>,
-        /// Seconds to wait for the robot, and again for the confirmation
+        /// Seconds to wait for the robot, again for its command subscriber, and again for the
+        /// confirmation
         #[arg(long, value_name = "S", default_value_t = 3.0)]
         timeout: f64,
         /// Send even what fails the local range and name checks (the robot then rejects it)

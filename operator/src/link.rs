@@ -98,10 +98,16 @@ pub async fn publish_as(
 }
 
 /// Waits until a subscriber for `key` is known to this session, or `deadline` passes; returns
-/// whether one is. A put before that goes nowhere: seeing a robot's liveliness token does not
-/// mean its command subscribers have reached this session yet (on a loaded machine, over TLS,
-/// a one-shot `send` lost its command that way).
-pub async fn wait_for_subscriber(session: &Session, key: &str, deadline: Instant) -> Result<bool> {
+/// the publisher that matched it (keep it until the put is out), or `None`. A put before that
+/// goes nowhere: seeing a robot's liveliness token does not mean its command subscribers have
+/// reached this session yet (on a loaded machine, over TLS, a one-shot `send` lost its command
+/// that way). Any subscriber whose key intersects counts; the robot declares its per-key
+/// command subscribers before its `cmd/**` catch-all, so its catch-all's arrival implies theirs.
+pub async fn wait_for_subscriber(
+    session: &Session,
+    key: &str,
+    deadline: Instant,
+) -> Result<Option<zenoh::pubsub::Publisher<'static>>> {
     let publisher = session
         .declare_publisher(key.to_string())
         .await
@@ -110,16 +116,18 @@ pub async fn wait_for_subscriber(session: &Session, key: &str, deadline: Instant
         .matching_listener()
         .await
         .map_err(|e| zerr(&format!("could not watch the subscribers of {key}"), e))?;
-    if matched_now(&publisher).await {
-        return Ok(true);
-    }
-    loop {
-        match tokio::time::timeout_at(deadline, listener.recv_async()).await {
-            Ok(Ok(status)) if status.matching() => return Ok(true),
-            Ok(Ok(_)) => {}
-            Ok(Err(_)) | Err(_) => return Ok(matched_now(&publisher).await),
+    let matched = loop {
+        if matched_now(&publisher).await {
+            break true;
         }
-    }
+        match tokio::time::timeout_at(deadline, listener.recv_async()).await {
+            Ok(Ok(status)) if status.matching() => break true,
+            Ok(Ok(_)) => {}
+            Ok(Err(_)) | Err(_) => break matched_now(&publisher).await,
+        }
+    };
+    drop(listener);
+    Ok(matched.then_some(publisher))
 }
 
 async fn matched_now(publisher: &zenoh::pubsub::Publisher<'_>) -> bool {

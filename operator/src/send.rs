@@ -200,6 +200,15 @@ pub enum SendError {
     Find(#[from] FindError),
     #[error("no robot answered within {secs} s: robot {robot} is present but sent no status")]
     NoStatus { robot: String, secs: f64 },
+    #[error(
+        "robot {robot} is present but its {key} subscriber did not reach this session within \
+         {secs} s, so nothing was sent (is its node still starting, or the link congested?)"
+    )]
+    NotListening {
+        robot: String,
+        key: &'static str,
+        secs: f64,
+    },
     #[error("robot {robot} did not put {what} in force within {secs} s; its status shows {shown}")]
     NotInForce {
         robot: String,
@@ -216,7 +225,8 @@ impl SendError {
     pub fn exit_code(&self) -> u8 {
         match self {
             SendError::Find(FindError::NoRobot(_) | FindError::NotFound { .. })
-            | SendError::NoStatus { .. } => 2,
+            | SendError::NoStatus { .. }
+            | SendError::NotListening { .. } => 2,
             _ => 1,
         }
     }
@@ -229,7 +239,8 @@ pub struct SendOptions {
     pub robot: Option<String>,
     pub setting: Setting,
     pub value: String,
-    /// For discovery, and again for the confirmation.
+    /// For discovery, again for the robot's command subscriber to reach this session, and again
+    /// for the confirmation.
     pub timeout: Duration,
     pub local_check: bool,
     /// The operator id named in the command's attachment (`--operator`): while an operator
@@ -261,13 +272,17 @@ async fn send_on(
     let keys = Keys::new(&robot).map_err(anyhow::Error::from)?;
     let (_subs, mut rx) = subscribe_status_and_events(session, &keys).await?;
     let kind = request.kind();
-    let deadline = Instant::now() + options.timeout;
-    if !wait_for_subscriber(session, &keys.cmd(kind), deadline).await? {
-        tracing::warn!(
-            "robot {robot} is present but no subscriber for cmd/{} reached this session; publishing anyway",
-            kind.suffix()
-        );
-    }
+    // Held until the put is out: dropping it withdraws this session's interest in the
+    // subscribers it matched.
+    let Some(_matched) =
+        wait_for_subscriber(session, &keys.cmd(kind), Instant::now() + options.timeout).await?
+    else {
+        return Err(SendError::NotListening {
+            robot,
+            key: kind.suffix(),
+            secs: options.timeout.as_secs_f64(),
+        });
+    };
     match request {
         Request::Command(c) => publish_as(session, &keys, c, options.operator.as_deref()).await?,
         Request::Raw { text, .. } => {
@@ -283,6 +298,7 @@ async fn send_on(
         .map_err(|e| zerr("could not publish", e))?,
     }
     tracing::info!("published {} = {}", kind.suffix(), options.value);
+    let deadline = Instant::now() + options.timeout;
     let mut last_status: Option<Status> = None;
     // A status sent before the robot handled the command can already look like it in force.
     // For most commands that is true anyway; a reset with nothing latched is refused, so an

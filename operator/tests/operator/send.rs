@@ -98,6 +98,35 @@ async fn no_robot_answered() {
     assert!(started.elapsed() < Duration::from_secs(5));
 }
 
+/// A robot whose presence token is up but whose command subscribers are not (a node still
+/// starting): `send` waits for them, sends nothing, and says so with exit 2.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robot_without_command_subscribers_gets_nothing_sent() {
+    let ep = free_endpoint();
+    let id = unique_robot("send-deaf");
+    let config = stoch_test_support::zenoh_config("peer", std::slice::from_ref(&ep), &[]);
+    let session = zenoh::open(config).await.expect("presence-only session");
+    let keys = stoch_protocol::Keys::new(&id).expect("robot id");
+    let _token = session
+        .liveliness()
+        .declare_token(keys.alive())
+        .await
+        .expect("alive token");
+    let mut opts = options(&[&ep], Some(&id), Setting::Gait, "trot");
+    opts.timeout = Duration::from_millis(700);
+    let err = send(&opts).await.expect_err("nobody listens");
+    assert!(matches!(err, SendError::NotListening { .. }), "{err:?}");
+    assert_eq!(err.exit_code(), 2);
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "robot {id} is present but its cmd/gait subscriber did not reach this session within \
+             0.7 s, so nothing was sent (is its node still starting, or the link congested?)"
+        )
+    );
+    session.close().await.expect("close");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_wrong_robot_id_or_several_robots() {
     let a = FakeRobot::start(&unique_robot("send-a")).await;

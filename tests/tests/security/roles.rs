@@ -168,5 +168,14 @@ pub async fn assert_reads_but_cannot_command(what: &str, options: &SessionOption
     })
     .await
     .expect_err("a read-only client's send is never confirmed");
-    assert!(matches!(err, SendError::NotInForce { .. }), "{what}: {err}");
+    // Sent and dropped by the robot's access control (not in force), or, on a loaded machine,
+    // not sent because the robot's subscriber took longer than the wait to reach the new
+    // session; the puts above already showed the access control dropping what arrives.
+    assert!(
+        matches!(
+            err,
+            SendError::NotInForce { .. } | SendError::NotListening { .. }
+        ),
+        "{what}: {err}"
+    );
 }
