@@ -1,9 +1,9 @@
 //! The robot is its own mirror image: the trot started on its other diagonal walks the mirror
 //! image of the trot, once every servo's neutral pulse is a whole PCA9685 count. With 1500 µs
-//! (307.37 counts at 50.03 Hz) the pulses round 1.84 µs short and the right side's servos are
-//! mounted mirrored, so the two sides stand a third of a degree apart and the walk drifts from
-//! its mirror image (SIMULATION.md, section Velocity commands: the cause of the turns' left/right
-//! difference). The controller's commands mirror to rounding (1e-15 rad), but the plant is not
+//! (307.38 counts at 50.03 Hz) the pulses round 1.84 µs short and the right side's servos are
+//! mounted mirrored, so the left joints stand 0.31° one way and the right 0.31° the other (0.6°
+//! apart), and the walk drifts from its mirror image (SIMULATION.md, section Velocity commands:
+//! the cause of the turns' left/right difference). The controller's commands mirror to rounding (1e-15 rad), but the plant is not
 //! mirror-symmetric to the bit (most likely its iterative contact solver, which takes the feet in
 //! a fixed order): the joints of the two runs differ by about 1e-4 rad from the first ticks, and
 //! the walk amplifies that. So they are mirror images within a bar, not to the bit.

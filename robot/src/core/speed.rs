@@ -163,7 +163,7 @@ mod tests {
     #[test]
     fn sharing_a_path_s_tabulation_changes_no_peak() {
         let params = ControlParams::resolve(&ControlConfig::default()).expect("default config");
-        for gait in [Gait::Trot, Gait::Bound, Gait::Pace] {
+        for gait in Gait::ALL {
             let legs = params
                 .gaits
                 .get(gait)
