@@ -37,33 +37,20 @@ pub fn walk(
     turn: f64,
     seconds: f64,
 ) -> Vec<TickSample> {
-    walk_on(
-        &RobotConfig::default(),
-        gait,
-        frequency_hz,
-        amplitude,
-        turn,
-        seconds,
-    )
-}
-
-/// [`walk`] on the robot `config` describes.
-pub fn walk_on(
-    config: &RobotConfig,
-    gait: Gait,
-    frequency_hz: f64,
-    amplitude: f64,
-    turn: f64,
-    seconds: f64,
-) -> Vec<TickSample> {
-    let mut sim = SimRun::new(config).expect("the physics robot starts");
-    sim.setpoints(Setpoints {
+    let setpoints = Setpoints {
         gait,
         frequency_hz,
         amplitude,
         turn,
         ..Setpoints::default()
-    });
+    };
+    walk_on(&RobotConfig::default(), setpoints, seconds)
+}
+
+/// [`walk`] on the robot `config` describes, with these setpoints.
+pub fn walk_on(config: &RobotConfig, setpoints: Setpoints, seconds: f64) -> Vec<TickSample> {
+    let mut sim = SimRun::new(config).expect("the physics robot starts");
+    sim.setpoints(setpoints);
     assert!(sim.start_walking(), "walk mode reached");
     assert!(sim.run_for(2.0, |_| {}));
     let mut samples = Vec::new();

@@ -45,16 +45,14 @@ fn robot(neutral_on_a_count: bool, offsets_cycles: [f64; 4]) -> RobotConfig {
 /// The largest |y + y'| (m) and |yaw + yaw'| (rad) over 4 s of a trot at 2 Hz (after 2 s of
 /// settling) and of its mirror: zero for a mirror-symmetric robot and solver.
 fn mirror_error(neutral_on_a_count: bool) -> (f64, f64) {
-    let trot = |offsets| {
-        walk_on(
-            &robot(neutral_on_a_count, offsets),
-            Gait::Trot,
-            2.0,
-            1.0,
-            0.0,
-            4.0,
-        )
+    let setpoints = Setpoints {
+        gait: Gait::Trot,
+        frequency_hz: 2.0,
+        amplitude: 1.0,
+        turn: 0.0,
+        ..Setpoints::default()
     };
+    let trot = |offsets| walk_on(&robot(neutral_on_a_count, offsets), setpoints, 4.0);
     let (a, b) = (trot([0.0, 0.5, 0.5, 0.0]), trot([0.5, 0.0, 0.0, 0.5]));
     assert_eq!(a.len(), b.len());
     a.iter()
