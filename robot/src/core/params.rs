@@ -40,7 +40,8 @@ pub struct ControlParams {
 }
 
 impl ControlParams {
-    /// Validates `config` and resolves it (builds the speed envelope, a few milliseconds).
+    /// Validates `config` and resolves it (builds the speed envelope: 36 ms in release on an
+    /// x86_64 development machine for the default config, nearly all of it the envelope).
     pub fn resolve(config: &ControlConfig) -> Result<Self, ConfigError> {
         config.validate("")?;
         let geo = &config.geometry;

@@ -51,23 +51,23 @@ impl SpeedEnvelope {
     /// Tabulates every gait; done once at start-up. Gaits and legs that share a path (the
     /// trot's four legs, the trot, walk and modified trot 2, the front pair of bound, gallop and
     /// pronk) share one tabulation: the default gaits have 5 distinct paths, 260 000 IK
-    /// solutions instead of 1.65 million (in a debug build that was 1.5 s per controller).
+    /// solutions instead of 1.65 million. Measured side by side (medians of 9): resolving the
+    /// default config takes 36 ms in release where the per-leg tabulation alone took 270 ms, and
+    /// 0.2 s in a debug build against 1.3 s, which every test that builds a controller paid.
     pub fn build(gaits: &GaitTable, kinematics: &LegKinematics, nominal_height_m: f64) -> Self {
         let mut tabulated: Vec<(PathWeights, PathGrid)> = Vec::new();
         let mut peaks = [[[0.0; STRIDE_SAMPLES]; HEIGHT_SAMPLES]; Gait::ALL.len()];
         for gait in Gait::ALL {
-            let params = gaits.get(gait);
-            for weights in params.weights {
-                let at = match tabulated.iter().position(|(w, _)| *w == weights) {
-                    Some(at) => at,
+            for weights in gaits.get(gait).weights {
+                let grid = match tabulated.iter().find(|(w, _)| *w == weights) {
+                    Some((_, grid)) => *grid,
                     None => {
                         let grid = path_grid(weights, kinematics, nominal_height_m);
                         tabulated.push((weights, grid));
-                        tabulated.len() - 1
+                        grid
                     }
                 };
-                let grid = &tabulated[at].1;
-                for (row, leg_row) in peaks[gait.index()].iter_mut().zip(grid) {
+                for (row, leg_row) in peaks[gait.index()].iter_mut().zip(&grid) {
                     for (peak, leg_peak) in row.iter_mut().zip(leg_row) {
                         *peak = f64::max(*peak, *leg_peak);
                     }
