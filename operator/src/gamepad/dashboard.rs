@@ -137,7 +137,8 @@ impl App {
         self.gamepad.last_report = None;
         self.gamepad.limiter.reset();
         self.gamepad.velocity_limiter.reset();
-        if !self.walking_or_about_to() {
+        // An e-stop still being repeated is what the operator asked for; a stand would end it.
+        if self.estop.is_some() || !self.walking_or_about_to() {
             return Vec::new();
         }
         self.log_local(format!("{why} while walking: sending stand"));

@@ -5,7 +5,7 @@
 //!
 //! The reducer's parts are each an `impl App` of their own: keys and commands in
 //! `app/actions.rs`, what the robots send in `app/telemetry.rs`, the robot list in
-//! `app/selector.rs`; beside this file, the events and effects in `event.rs` and the event
+//! `app/selector.rs`, the e-stop's repeats in `app/estop_retry.rs`; beside this file, the events and effects in `event.rs` and the event
 //! loop's turn in `drive.rs`.
 
 use std::collections::BTreeMap;
@@ -17,11 +17,13 @@ use stoch_protocol::{OdometryFrame, Setpoints, Status};
 // The reducer's other parts, each an `impl App` of its own: children of `app`, so what they
 // share with it (`pub(super)`) stays inside it.
 mod actions;
+mod estop_retry;
 mod selector;
 mod telemetry;
 
 use super::authority::Control;
 use super::body::BodyView;
+use super::estop::EstopWatch;
 pub use super::event::{AppEvent, Effect, LogLine, LogSource};
 use super::outbox::{HeartbeatClock, Outbox};
 use super::ring::Ring;
@@ -98,6 +100,8 @@ pub struct App {
     pub outbox: Outbox,
     /// When heartbeats are due, and their sequence.
     pub heartbeat: HeartbeatClock,
+    /// An e-stop asked for and not yet reported latched: repeated until it is.
+    pub estop: Option<EstopWatch>,
     /// When the only robot present was first seen, none being named: it is driven once it has
     /// been the only one for [`super::drive::ONLY_ROBOT_SETTLE`].
     pub only_robot_since: Option<Duration>,
@@ -141,6 +145,7 @@ impl App {
             control: Control::default(),
             outbox: Outbox::default(),
             heartbeat: HeartbeatClock::new(*super::HEARTBEAT_HZ.start()),
+            estop: None,
             only_robot_since: None,
             test_freeze_key: false,
             gamepad: PadControl::default(),

@@ -22,6 +22,7 @@ impl App {
         self.now = self.now.max(now);
         let now = self.now;
         self.outbox.tick(now);
+        self.repeat_estop(now);
         if let Some(robot) = self.robot.clone() {
             if self.heartbeat.due(now) && self.outbox.heartbeat_idle() {
                 let heartbeat = Heartbeat {

@@ -7,6 +7,7 @@ pub mod authority;
 pub mod body;
 pub mod body_panel;
 pub mod drive;
+pub mod estop;
 pub mod keys;
 pub mod lane;
 pub mod outbox;

@@ -217,6 +217,14 @@ impl Outbox {
     }
 
     /// Forgets what is queued (not what lanes are publishing), e.g. when the robot changes.
+    /// Drops the queued commands and the heartbeat but keeps a pending e-stop: switching to
+    /// another robot must not call back an e-stop asked of the previous one.
+    pub fn drop_commands(&mut self) {
+        self.dropped += self.queue.len() as u64;
+        self.queue.clear();
+        self.heartbeat = None;
+    }
+
     pub fn clear(&mut self) {
         let discarded = self.queue.len() + usize::from(self.estop.is_some());
         self.dropped += discarded as u64;

@@ -8,6 +8,7 @@ mod authority;
 mod body;
 mod cli;
 mod common;
+mod estop;
 mod fake_robot;
 mod fixture;
 mod foxglove;

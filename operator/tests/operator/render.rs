@@ -22,7 +22,7 @@ fn text(buffer: &Buffer) -> String {
     out
 }
 
-fn draw(app: &App, width: u16, height: u16) -> String {
+pub fn draw(app: &App, width: u16, height: u16) -> String {
     let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("test terminal");
     terminal.draw(|f| render(app, f)).expect("draw");
     text(terminal.backend().buffer())

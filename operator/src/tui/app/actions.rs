@@ -66,6 +66,9 @@ impl App {
 
     fn ask_mode(&mut self, mode: Mode) -> Vec<Effect> {
         self.asked_mode = Some(mode);
+        if let Some(robot) = self.robot.clone() {
+            self.watch_estop(&robot, mode);
+        }
         self.send_asked(Command::Mode(mode))
     }
 

@@ -27,12 +27,13 @@ impl App {
     }
 
     /// Switches to `robot`, clearing what was shown of the previous one; what was queued for it
-    /// is dropped, the heartbeat sequence goes on.
+    /// is dropped, except an e-stop, and the heartbeat sequence goes on.
     pub(in crate::tui) fn select(&mut self, robot: String) -> Vec<Effect> {
+        self.stop_watching_estop(&format!("robot {robot} is driven now"));
         let fresh = App::new(self.operator.clone(), Some(robot.clone()));
         let keep_log = std::mem::replace(&mut self.log, fresh.log.clone());
         let mut outbox = std::mem::take(&mut self.outbox);
-        outbox.clear();
+        outbox.drop_commands();
         let (robots, now, leg, dropped) = (self.robots.clone(), self.now, self.leg, self.dropped);
         *self = App {
             robots,

@@ -14,6 +14,9 @@ impl App {
     /// A decoded sample from `robot`, received at `at`.
     pub(super) fn on_message(&mut self, robot: &str, message: Message, at: Duration) {
         self.now = self.now.max(at);
+        if let Message::Status(status) = &message {
+            self.confirm_estop(robot, status, at);
+        }
         if self.robot.as_deref() == Some(robot) {
             self.take_message(message, at);
         }

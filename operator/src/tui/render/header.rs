@@ -1,5 +1,5 @@
 //! The status line at the top: who operates, which robot and who holds its control, and how
-//! the link is (connection, telemetry age, round-trip time), with the last command sent when
+//! the link is (connection, telemetry age, round-trip time), an e-stop not yet confirmed, with the last command sent when
 //! the terminal is wide enough.
 
 use std::time::Duration;
@@ -36,6 +36,15 @@ pub(super) fn render_header(app: &App, frame: &mut Frame, area: Rect) {
         spans.push(sep());
     }
     spans.extend(robot_spans(app));
+    if let Some(watch) = app.estop.as_ref().filter(|w| w.overdue()) {
+        spans.push(sep());
+        spans.push(
+            Span::raw(format!("E-STOP NOT CONFIRMED: sent {}x", watch.sends))
+                .red()
+                .bold()
+                .reversed(),
+        );
+    }
     if app.outbox.stalled(app.now) {
         spans.push(sep());
         spans.push(Span::raw("LINK STALLED: heartbeats paused").red().bold());
