@@ -5,7 +5,8 @@
 //!
 //! The reducer's parts are each an `impl App` of their own: keys and commands in
 //! `app/actions.rs`, what the robots send in `app/telemetry.rs`, the robot list in
-//! `app/selector.rs`, the e-stop's repeats in `app/estop_retry.rs`; beside this file, the events and effects in `event.rs` and the event
+//! `app/selector.rs`, the e-stop's repeats in `app/estop_retry.rs`; beside this file, the
+//! events and effects in `event.rs` and the event
 //! loop's turn in `drive.rs`.
 
 use std::collections::BTreeMap;
@@ -102,6 +103,8 @@ pub struct App {
     pub heartbeat: HeartbeatClock,
     /// An e-stop asked for and not yet reported latched: repeated until it is.
     pub estop: Option<EstopWatch>,
+    /// A quit was held back once because an e-stop is unconfirmed; the next one goes through.
+    pub quit_warned: bool,
     /// When the only robot present was first seen, none being named: it is driven once it has
     /// been the only one for [`super::drive::ONLY_ROBOT_SETTLE`].
     pub only_robot_since: Option<Duration>,
@@ -146,6 +149,7 @@ impl App {
             outbox: Outbox::default(),
             heartbeat: HeartbeatClock::new(*super::HEARTBEAT_HZ.start()),
             estop: None,
+            quit_warned: false,
             only_robot_since: None,
             test_freeze_key: false,
             gamepad: PadControl::default(),

@@ -2,15 +2,22 @@
 //!
 //! zenoh gives no word when a put reaches no subscriber. That happens to a put that leaves
 //! before the robot's command subscriber has reached this session (just after the dashboard
-//! connects, or after the link or the robot comes back), and to one the access control refuses.
+//! connects, or after the link or the robot comes back), and to one the access control refuses
+//! (which no repeat mends: the header's warning then stays up until the operator resets).
 //! A lost setpoint shows in the status panel; a lost e-stop must not pass unnoticed. The e-stop
 //! latches on the robot until `reset`, so sending it again is harmless: the dashboard repeats it
 //! every [`RETRY_EVERY`] until a status from that robot shows the latch, and the header says
 //! that it is not confirmed meanwhile.
 //!
-//! Asking for any other mode ends the retries: the operator has changed their mind, and an
-//! e-stop repeated after their `reset` would undo it. So does driving another robot, whose
-//! status is the only one the dashboard then hears; the log says the e-stop went unconfirmed.
+//! Only a `reset` ends the retries: the operator has changed their mind, and an e-stop repeated
+//! after it would undo it. Other modes asked meanwhile do not: whether the robot stands or
+//! walks must not depend on whether the first e-stop arrived. Driving another robot ends them
+//! too, since the dashboard then hears only that robot's status (the e-stop already queued still
+//! goes out); the log says the e-stop went unconfirmed, and quitting asks twice meanwhile.
+//!
+//! A latched status counts whenever it was sent: one sent before a `reset` asked just before
+//! the e-stop could confirm it, leaving a robot that then relaxes (outputs off, not latched)
+//! shown as confirmed. The status panel shows the mode it is in either way.
 //!
 //! Pure: time is passed in.
 

@@ -64,7 +64,8 @@ struct InFlight {
 /// The queue, the heartbeat slot and what each lane is publishing.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Outbox {
-    estop: Option<Outgoing>,
+    /// E-stops waiting for their lane, one per robot (a newer one replaces that robot's).
+    estops: Vec<Outgoing>,
     queue: VecDeque<Outgoing>,
     heartbeat: Option<Outgoing>,
     estop_lane: Option<InFlight>,
@@ -91,8 +92,12 @@ impl Outbox {
                     "e-stop goes first: {discarded} queued command(s) before it discarded"
                 ));
             }
-            // One pending e-stop is enough: a newer one replaces it with a later deadline.
-            self.estop = Some(item);
+            // One pending e-stop per robot is enough: a newer one replaces it with a later
+            // deadline. Another robot's waits beside it (after a switch of robot).
+            match self.estops.iter_mut().find(|e| e.robot == item.robot) {
+                Some(pending) => *pending = item,
+                None => self.estops.push(item),
+            }
             return;
         }
         if self.queue.len() >= QUEUE_CAPACITY {
@@ -135,7 +140,9 @@ impl Outbox {
     pub fn take(&mut self, lane: Lane, now: Duration) -> Option<Outgoing> {
         self.expire(now);
         let item = match lane {
-            Lane::Estop if self.estop_lane.is_none() => self.estop.take(),
+            Lane::Estop if self.estop_lane.is_none() && !self.estops.is_empty() => {
+                Some(self.estops.remove(0))
+            }
             Lane::Commands if self.commands_lane.is_none() => {
                 self.queue.pop_front().or_else(|| self.heartbeat.take())
             }
@@ -216,26 +223,34 @@ impl Outbox {
         }
     }
 
-    /// Forgets what is queued (not what lanes are publishing), e.g. when the robot changes.
-    /// Drops the queued commands and the heartbeat but keeps a pending e-stop: switching to
-    /// another robot must not call back an e-stop asked of the previous one.
+    /// Drops the queued commands and the heartbeat, not what lanes are publishing, when the
+    /// robot changes. Pending e-stops stay: switching to another robot must not call back an
+    /// e-stop asked of the previous one.
     pub fn drop_commands(&mut self) {
         self.dropped += self.queue.len() as u64;
         self.queue.clear();
         self.heartbeat = None;
     }
 
+    /// Drops `robot`'s pending e-stop (a repeat waiting for a busy lane) when its `reset` is
+    /// asked: it would otherwise follow the reset out and latch the robot again.
+    pub fn cancel_estop(&mut self, robot: &str) {
+        self.estops.retain(|e| e.robot != robot);
+    }
+
+    /// Forgets everything queued, e-stops included (not what lanes are publishing): for tests
+    /// that start from an empty outbox. The dashboard itself uses [`Outbox::drop_commands`].
     pub fn clear(&mut self) {
-        let discarded = self.queue.len() + usize::from(self.estop.is_some());
+        let discarded = self.queue.len() + self.estops.len();
         self.dropped += discarded as u64;
         self.queue.clear();
-        self.estop = None;
+        self.estops.clear();
         self.heartbeat = None;
     }
 
     /// Everything waiting, in the order it goes out (e-stop first, the heartbeat last).
     pub fn queued(&self) -> impl Iterator<Item = &Outgoing> {
-        self.estop
+        self.estops
             .iter()
             .chain(self.queue.iter())
             .chain(self.heartbeat.iter())

@@ -8,7 +8,7 @@ use ratatui::crossterm::event::KeyCode;
 use stoch_operator::gamepad::PadState;
 use stoch_operator::tui::lane::{zenoh_publisher, Lanes};
 use stoch_operator::tui::outbox::Lane;
-use stoch_operator::tui::{App, AppEvent};
+use stoch_operator::tui::{App, AppEvent, Effect};
 use stoch_protocol::{decode_command_at, Command, CommandKind, Keys, Message, Mode, RobotMode};
 use tokio::sync::mpsc;
 
@@ -108,7 +108,12 @@ fn a_prompt_confirmation_sends_the_estop_once_and_never_shows_a_warning() {
     tick(&mut app, 300);
     tick(&mut app, 600);
     assert_eq!(estops_out(&mut app), 1);
-    assert!(!last_log(&app).contains("sent"), "{}", last_log(&app));
+    let confirmed = last_log(&app);
+    assert!(
+        confirmed.contains("e-stop confirmed: dog1 reports it latched 0.03 s")
+            && !confirmed.contains("sent"),
+        "{confirmed}"
+    );
 }
 
 #[test]
@@ -133,6 +138,113 @@ fn asking_for_reset_ends_the_repeats_and_says_the_estop_was_not_confirmed() {
     tick(&mut app, 500);
     tick(&mut app, 750);
     assert_eq!(estops_out(&mut app), 0, "the reset is not undone");
+}
+
+#[test]
+fn a_reset_drops_a_repeat_still_waiting_for_a_busy_lane() {
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    // The first e-stop is stuck in its lane's publish; the repeat waits behind it.
+    let stuck = app.outbox.take(Lane::Estop, app.now).expect("handed over");
+    tick(&mut app, 250);
+    let waiting = |app: &App| {
+        app.outbox
+            .queued()
+            .filter(|o| o.command == Command::Mode(Mode::Estop))
+            .count()
+    };
+    assert_eq!(waiting(&app), 1, "the repeat waits");
+    app.apply(AppEvent::Key(key(KeyCode::Char('R'))));
+    app.outbox.done(Lane::Estop, stuck.id, None, at(300));
+    assert_eq!(waiting(&app), 0, "no e-stop follows the reset out");
+    assert!(app
+        .outbox
+        .queued()
+        .any(|o| o.command == Command::Mode(Mode::Reset)));
+}
+
+#[test]
+fn stand_or_walk_asked_meanwhile_leave_the_estop_repeating() {
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    assert_eq!(estops_out(&mut app), 1);
+    app.apply(AppEvent::Key(key(KeyCode::Char(' '))));
+    app.apply(AppEvent::Key(key(KeyCode::Enter)));
+    assert!(app.estop.is_some());
+    assert!(
+        last_log(&app).contains("the e-stop is still repeated"),
+        "{}",
+        last_log(&app)
+    );
+    tick(&mut app, 250);
+    assert_eq!(estops_out(&mut app), 1);
+}
+
+#[test]
+fn quitting_with_an_unconfirmed_estop_asks_twice() {
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    assert!(app.apply(AppEvent::Key(key(KeyCode::Char('q')))).is_empty());
+    assert!(!app.quit);
+    assert!(
+        last_log(&app).contains("press q again"),
+        "{}",
+        last_log(&app)
+    );
+    assert_eq!(
+        app.apply(AppEvent::Key(key(KeyCode::Char('q')))),
+        vec![Effect::Quit]
+    );
+    // Once confirmed, one q is enough.
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    app.apply(message("dog1", Message::Status(latched(2)), 0.05));
+    assert_eq!(
+        app.apply(AppEvent::Key(key(KeyCode::Char('q')))),
+        vec![Effect::Quit]
+    );
+}
+
+#[test]
+fn an_estop_before_the_only_robot_is_driven_drives_it_and_stops_it() {
+    let mut app = App::new("laptop", None);
+    app.apply(AppEvent::Presence {
+        robot: "dog1".into(),
+        alive: true,
+        at: at(100),
+    });
+    tick(&mut app, 200);
+    assert_eq!(app.robot, None, "inside the settle time");
+    let effects = app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    assert_eq!(effects, vec![Effect::SelectRobot("dog1".into())]);
+    assert_eq!(app.robot.as_deref(), Some("dog1"));
+    assert!(app.estop.is_some(), "repeated until confirmed");
+    assert_eq!(estops_out(&mut app), 1);
+}
+
+#[test]
+fn an_estop_with_several_robots_and_none_chosen_goes_to_each() {
+    let mut app = App::new("laptop", None);
+    for (robot, ms) in [("dog1", 100), ("dog2", 120)] {
+        app.apply(AppEvent::Presence {
+            robot: robot.into(),
+            alive: true,
+            at: at(ms),
+        });
+    }
+    app.apply(AppEvent::Key(key(KeyCode::Esc)));
+    let mut stopped = Vec::new();
+    while let Some(item) = app.outbox.take(Lane::Estop, app.now) {
+        app.outbox.done(Lane::Estop, item.id, None, app.now);
+        assert_eq!(item.command, Command::Mode(Mode::Estop));
+        stopped.push(item.robot);
+    }
+    assert_eq!(stopped, vec!["dog1".to_string(), "dog2".to_string()]);
+    assert!(
+        last_log(&app).contains("cannot be confirmed here"),
+        "{}",
+        last_log(&app)
+    );
 }
 
 #[test]
@@ -174,13 +286,15 @@ fn switching_robots_keeps_the_pending_estop_and_says_it_went_unconfirmed() {
     app.apply(AppEvent::Key(key(KeyCode::Enter)));
     assert_eq!(app.robot.as_deref(), Some("dog2"));
     assert!(app.estop.is_none());
+    // dog2's e-stop waits beside dog1's, which it does not replace.
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
     let pending: Vec<_> = app.outbox.queued().collect();
-    assert!(
-        pending
-            .iter()
-            .any(|o| o.robot == "dog1" && o.command == Command::Mode(Mode::Estop)),
-        "{pending:?}"
-    );
+    let estops: Vec<&str> = pending
+        .iter()
+        .filter(|o| o.command == Command::Mode(Mode::Estop))
+        .map(|o| o.robot.as_str())
+        .collect();
+    assert_eq!(estops, vec!["dog1", "dog2"], "{pending:?}");
     assert!(
         app.log
             .iter()

@@ -38,6 +38,7 @@ impl App {
             Action::Forward(n) => self.velocity_step(n, 0),
             Action::YawRate(n) => self.velocity_step(0, n),
             Action::SetVelocity(v) => self.set_velocity(v),
+            Action::Quit if self.hold_quit_for_estop() => Vec::new(),
             Action::Quit => {
                 self.quit = true;
                 vec![Effect::Quit]
@@ -65,10 +66,14 @@ impl App {
     }
 
     fn ask_mode(&mut self, mode: Mode) -> Vec<Effect> {
+        let Some(robot) = self.robot.clone() else {
+            return match mode {
+                Mode::Estop => self.estop_undriven(),
+                _ => self.send_asked(Command::Mode(mode)),
+            };
+        };
         self.asked_mode = Some(mode);
-        if let Some(robot) = self.robot.clone() {
-            self.watch_estop(&robot, mode);
-        }
+        self.watch_estop(&robot, mode);
         self.send_asked(Command::Mode(mode))
     }
 

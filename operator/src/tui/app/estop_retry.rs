@@ -1,22 +1,32 @@
 //! The e-stop's repeats in the reducer ([`crate::tui::estop`] says why): asking for an e-stop
 //! starts watching for the latch, the clock sends it again while the latch is not seen, a
-//! status showing it ends the watch, and asking for another mode or driving another robot
-//! abandons it, saying so.
+//! status showing it ends the watch, and only a `reset` (or driving another robot) abandons
+//! it, saying so. An e-stop asked while no robot is driven goes to every robot present.
 
 use std::time::Duration;
 
 use stoch_protocol::{Command, Mode, Status};
 
 use super::App;
-use crate::tui::estop::{EstopWatch, RETRY_EVERY};
+use crate::tui::estop::EstopWatch;
+use crate::tui::event::Effect;
 
 impl App {
-    /// The operator asked for `mode` of the driven robot, `robot`.
+    /// The operator asked for `mode` of the driven robot, `robot`. Only a reset ends the
+    /// repeats: a `stand` or `walk` pressed while the e-stop is unconfirmed must not depend on
+    /// whether the first e-stop happened to arrive (a latched robot refuses them).
     pub(super) fn watch_estop(&mut self, robot: &str, mode: Mode) {
-        if mode == Mode::Estop {
-            self.estop = Some(EstopWatch::new(robot, self.now));
-        } else {
-            self.stop_watching_estop(&format!("{mode} was asked for"));
+        match mode {
+            Mode::Estop => self.estop = Some(EstopWatch::new(robot, self.now)),
+            Mode::Reset => {
+                self.outbox.cancel_estop(robot);
+                self.stop_watching_estop("reset was asked for");
+            }
+            other if self.estop.is_some() => self.log_local(format!(
+                "{other} asked while the e-stop of {robot} is not confirmed: the e-stop is still \
+                 repeated (R resets it)"
+            )),
+            _ => {}
         }
     }
 
@@ -40,11 +50,11 @@ impl App {
         }
         let (robot, first_retry) = (watch.robot.clone(), watch.sends == 2);
         if first_retry {
+            let waited = now.saturating_sub(watch.asked_at).as_secs_f64();
             self.log_local(format!(
-                "e-stop not confirmed by {robot} after {:.2} s: sending it again every {:.2} s \
-                 until its status shows the latch",
-                RETRY_EVERY.as_secs_f64(),
-                RETRY_EVERY.as_secs_f64()
+                "e-stop not confirmed by {robot} after {waited:.2} s: sending it again every \
+                 {:.2} s until its status shows the latch",
+                crate::tui::estop::RETRY_EVERY.as_secs_f64()
             ));
         }
         self.outbox.push(&robot, Command::Mode(Mode::Estop), now);
@@ -63,5 +73,62 @@ impl App {
         self.log_local(format!(
             "e-stop confirmed: {robot} reports it latched {after:.2} s after it was asked{sends}"
         ));
+    }
+
+    /// An e-stop asked while no robot is driven (before the only robot's settle time ends, or
+    /// with several present and none chosen): the key must not do nothing. The only robot is
+    /// driven at once and stopped, with repeats; several are each sent one e-stop, which the
+    /// dashboard cannot confirm, since it hears only the driven robot's status.
+    pub(super) fn estop_undriven(&mut self) -> Vec<Effect> {
+        let alive: Vec<String> = self
+            .robots
+            .iter()
+            .filter(|(_, alive)| **alive)
+            .map(|(r, _)| r.clone())
+            .collect();
+        match alive.as_slice() {
+            [] => {
+                self.log_local("e-stop: no robot present to stop".to_string());
+                Vec::new()
+            }
+            [only] => {
+                let effects = self.select(only.clone());
+                self.asked_mode = Some(Mode::Estop);
+                self.watch_estop(only, Mode::Estop);
+                self.send_command(Command::Mode(Mode::Estop));
+                effects
+            }
+            several => {
+                for robot in several {
+                    self.outbox
+                        .push(robot, Command::Mode(Mode::Estop), self.now);
+                }
+                self.log_local(format!(
+                    "e-stop sent to every robot present ({}); none is driven, so it cannot be \
+                     confirmed here: choose one (o) to see its status",
+                    several.join(", ")
+                ));
+                self.log_notices();
+                Vec::new()
+            }
+        }
+    }
+
+    /// Whether quitting must wait for a second `q`: an e-stop is still unconfirmed, and quitting
+    /// would end its repeats. Asks once; the next quit goes through.
+    pub(super) fn hold_quit_for_estop(&mut self) -> bool {
+        let Some(watch) = &self.estop else {
+            return false;
+        };
+        if self.quit_warned {
+            return false;
+        }
+        self.quit_warned = true;
+        self.log_local(format!(
+            "the e-stop of {} is not confirmed: quitting ends its repeats; press q again to quit \
+             anyway",
+            watch.robot
+        ));
+        true
     }
 }

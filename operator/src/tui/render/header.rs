@@ -1,6 +1,6 @@
 //! The status line at the top: who operates, which robot and who holds its control, and how
-//! the link is (connection, telemetry age, round-trip time), an e-stop not yet confirmed, with the last command sent when
-//! the terminal is wide enough.
+//! the link is (connection, telemetry age, round-trip time), with an e-stop not yet confirmed
+//! first and the last command sent when the terminal is wide enough.
 
 use std::time::Duration;
 
@@ -31,20 +31,21 @@ fn sep() -> Span<'static> {
 pub(super) fn render_header(app: &App, frame: &mut Frame, area: Rect) {
     let wide = area.width >= 100;
     let mut spans = vec![Span::raw(" STOCH ").bold().reversed(), Span::raw(" ")];
-    if wide {
-        spans.push(Span::raw(format!("operator {}", app.operator)));
-        spans.push(sep());
-    }
-    spans.extend(robot_spans(app));
+    // First, so that a narrow terminal does not clip it.
     if let Some(watch) = app.estop.as_ref().filter(|w| w.overdue()) {
-        spans.push(sep());
         spans.push(
             Span::raw(format!("E-STOP NOT CONFIRMED: sent {}x", watch.sends))
                 .red()
                 .bold()
                 .reversed(),
         );
+        spans.push(sep());
     }
+    if wide {
+        spans.push(Span::raw(format!("operator {}", app.operator)));
+        spans.push(sep());
+    }
+    spans.extend(robot_spans(app));
     if app.outbox.stalled(app.now) {
         spans.push(sep());
         spans.push(Span::raw("LINK STALLED: heartbeats paused").red().bold());
