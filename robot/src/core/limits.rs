@@ -6,6 +6,10 @@
 //! moves from its previous command by at most the servo speed × dt. Both the box clamp and the
 //! per-joint rate clamp are monotone maps, so a previous command and a target that are both on
 //! the knee-back branch and in the box give a result that is too.
+//!
+//! The lead limit ([`JointLimits::hold_to_lead`], off unless configured) is applied by the loop,
+//! which has the encoders: it keeps each command within a bound of its joint's measured angle,
+//! and the full pipeline runs again on the result.
 
 use super::geometry::LegJoints;
 
@@ -40,6 +44,11 @@ pub struct JointLimits {
     pub hip: JointRange,
     pub knee: JointRange,
     pub max_speed_rad_s: f64,
+    /// How far a command may lead its joint's measured angle; 0 is off. A servo asked to make
+    /// up more than one tick of travel runs at full voltage through the whole tick, and a joint
+    /// that a landing has back-driven then overshoots the no-load speed (SIMULATION.md, Joint
+    /// speeds).
+    pub max_lead_rad: f64,
 }
 
 /// A limited command and which limits acted.
@@ -68,6 +77,46 @@ impl JointLimits {
         }
         let limited = joints != target;
         (joints, limited)
+    }
+
+    /// [`JointLimits::apply`], then, given the `measured` angles, the lead limit, with the
+    /// pipeline run again on what it held back, so that the box, the branch and the servo speed
+    /// hold on the result whatever was measured. Held back counts as rate limited.
+    pub fn apply_near(
+        &self,
+        target: LegJoints,
+        previous: LegJoints,
+        measured: Option<LegJoints>,
+        dt_s: f64,
+    ) -> LimitedJoints {
+        let out = self.apply(target, previous, dt_s);
+        let Some(measured) = measured else {
+            return out;
+        };
+        let held = self.hold_to_lead(out.joints, measured);
+        if held == out.joints {
+            return out;
+        }
+        let again = self.apply(held, previous, dt_s);
+        LimitedJoints {
+            joints: again.joints,
+            joint_limited: out.joint_limited || again.joint_limited,
+            rate_limited: true,
+        }
+    }
+
+    /// `joints` held within [`JointLimits::max_lead_rad`] of `measured`, joint by joint (as they
+    /// are when the limit is off).
+    pub fn hold_to_lead(&self, joints: LegJoints, measured: LegJoints) -> LegJoints {
+        if self.max_lead_rad <= 0.0 {
+            return joints;
+        }
+        let lead = self.max_lead_rad;
+        let hold = |c: f64, m: f64| c.clamp(m - lead, m + lead);
+        LegJoints::new(
+            hold(joints.hip_rad, measured.hip_rad),
+            hold(joints.knee_rad, measured.knee_rad),
+        )
     }
 
     /// The full limit pipeline: box, branch, then speed relative to `previous` over `dt_s`.
@@ -103,7 +152,25 @@ mod tests {
             hip: JointRange::about(-0.5857, 45f64.to_radians()),
             knee: JointRange::about(0.5857, 70f64.to_radians()),
             max_speed_rad_s: 461f64.to_radians(),
+            max_lead_rad: 0.0,
         }
+    }
+
+    #[test]
+    fn the_lead_limit_holds_each_joint_near_its_measured_angle_and_is_off_at_zero() {
+        let measured = LegJoints::new(-0.5, 0.5);
+        let far = LegJoints::new(0.0, 0.4);
+        assert_eq!(limits().hold_to_lead(far, measured), far);
+        let lead = JointLimits {
+            max_lead_rad: 0.1,
+            ..limits()
+        };
+        let held = lead.hold_to_lead(far, measured);
+        assert!((held.hip_rad - (-0.4)).abs() < 1e-12);
+        assert!(
+            (held.knee_rad - 0.4).abs() < 1e-12,
+            "within the lead: unchanged"
+        );
     }
 
     #[test]

@@ -65,6 +65,7 @@ impl ControlParams {
             hip: JointRange::about(stand_pose.hip_rad, lim.hip_range_deg.to_radians()),
             knee: JointRange::about(stand_pose.knee_rad, lim.knee_range_deg.to_radians()),
             max_speed_rad_s: lim.servo_max_speed_deg_s.to_radians(),
+            max_lead_rad: lim.servo_max_lead_deg.to_radians(),
         };
         let gaits = GaitTable::new(Gait::ALL.map(|g| gait_params(config.gaits.get(g))));
         let envelope = SpeedEnvelope::build(&gaits, &kinematics, geo.nominal_height_m);

@@ -196,9 +196,14 @@ impl ControlLoop {
         let (commanded, limited) = self.gate(actuation, measured, timing.dt_s);
         let servo_frame = commanded.as_ref().map(|pose| self.servo_frame(pose));
         let servo_write_failures = self.actuate(servo_frame.as_ref(), &mut events);
-        let commanded_flat = commanded.as_ref().map(flatten);
+        // Tracking compares what the mode asked for, before the gate: the lead limit keeps what
+        // is sent near the measured angle, so a jammed joint would never look far behind.
+        let asked_flat = match actuation {
+            Actuation::Pose(target) => Some(flatten(&target)),
+            Actuation::Off => None,
+        };
         self.faults.on_tracking(
-            commanded_flat.as_ref(),
+            asked_flat.as_ref(),
             &self.readings.joints,
             timing.dt_s,
             &mut |e| events.push(e),

@@ -3,6 +3,7 @@ use crate::loop_rig::LoopRig;
 use stoch_hardware::sim::Fault;
 use stoch_protocol::status::{RobotMode, Watchdog};
 use stoch_protocol::Mode;
+use stoch_robot::config::RobotConfig;
 use stoch_robot::safety::{FaultCode, LoopEvent, ModeReason, OperatorToken};
 
 #[test]
@@ -165,4 +166,35 @@ fn a_loop_tick_allocates_nothing_in_steady_state() {
     let before = allocations_on_this_thread();
     rig.run(500);
     assert_eq!(allocations_on_this_thread() - before, 0);
+}
+
+#[test]
+fn with_the_lead_limit_on_commands_stay_near_the_encoders_and_a_stuck_joint_is_still_found() {
+    let mut config = RobotConfig::default();
+    config.control.limits.servo_max_lead_deg = 10.0;
+    let mut rig = LoopRig::with_config(config).walking();
+    rig.run(100);
+    // What was sent against the angles the gate read; the mode's own target runs ahead.
+    let bound_rad = 10f64.to_radians() + 1e-9;
+    let mut held = 0;
+    for record in &rig.records {
+        for sample in &record.joints.joints {
+            let lead = (sample.commanded_rad - sample.measured_rad).abs();
+            assert!(lead <= bound_rad, "tick {}: lead {lead} rad", record.tick);
+            held += usize::from(lead > bound_rad - 0.01);
+        }
+    }
+    assert!(
+        held > 0,
+        "the walk reaches the lead, so the limit is exercised"
+    );
+    rig.inject(Fault::StuckJoint {
+        joint: 2,
+        angle_rad: 0.3,
+    });
+    let ticks = rig.run_until(100, |r| r.status.faults.contains(FaultCode::StuckJoint(2)));
+    assert!(
+        ticks < 100,
+        "the jammed joint is found although its command stays near it"
+    );
 }

@@ -213,3 +213,40 @@ fn the_same_commands_give_bit_identical_outputs() {
         );
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The loop's gate with the lead limit on: whatever the target and the encoders say, the box,
+    /// the branch and the servo speed hold, and the lead holds whenever the joint is where the
+    /// previous command could reach it within the lead.
+    #[test]
+    fn the_lead_limit_never_breaks_the_box_the_branch_or_the_speed(
+        target in (-3.0f64..3.0, -3.0f64..3.0),
+        hip in -1.3f64..0.19,
+        flex in 0.0f64..1.5,
+        off in (-0.6f64..0.6, -0.6f64..0.6),
+        lead_deg in 1.0f64..30.0,
+        dt_s in prop_oneof![4 => Just(0.02), 1 => 0.0005f64..0.2],
+    ) {
+        use stoch_robot::core::LegJoints;
+        let mut limits = controller().params().limits;
+        limits.max_lead_rad = lead_deg.to_radians();
+        let previous = LegJoints::new(hip, hip + flex);
+        prop_assume!(limits.hip.contains(previous.hip_rad) && limits.knee.contains(previous.knee_rad));
+        let measured = LegJoints::new(hip + off.0, hip + flex + off.1);
+        let out = limits.apply_near(LegJoints::new(target.0, target.1), previous, Some(measured), dt_s);
+        let q = out.joints;
+        let step = limits.max_speed_rad_s * dt_s + 1e-12;
+        prop_assert!(limits.hip.contains(q.hip_rad) && limits.knee.contains(q.knee_rad));
+        prop_assert!(q.flexion_rad() >= 0.0);
+        prop_assert!((q.hip_rad - previous.hip_rad).abs() <= step);
+        prop_assert!((q.knee_rad - previous.knee_rad).abs() <= step);
+        let reachable = off.0.abs() <= limits.max_lead_rad && off.1.abs() <= limits.max_lead_rad;
+        let in_box = limits.hip.contains(measured.hip_rad) && limits.knee.contains(measured.knee_rad);
+        if reachable && in_box && measured.flexion_rad() >= 0.0 {
+            prop_assert!((q.hip_rad - measured.hip_rad).abs() <= limits.max_lead_rad + 1e-12);
+            prop_assert!((q.knee_rad - measured.knee_rad).abs() <= limits.max_lead_rad + 1e-12);
+        }
+    }
+}

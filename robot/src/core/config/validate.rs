@@ -98,6 +98,15 @@ pub(super) fn control(config: &ControlConfig, prefix: &str) -> Check {
         2000.0,
         "degrees per second",
     )?;
+    if lim.servo_max_lead_deg != 0.0 {
+        in_range(
+            &key("limits.servo_max_lead_deg"),
+            lim.servo_max_lead_deg,
+            1.0,
+            90.0,
+            "degrees (or 0 for off)",
+        )?;
+    }
     in_range(
         &key("limits.speed_headroom"),
         lim.speed_headroom,

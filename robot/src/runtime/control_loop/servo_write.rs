@@ -9,7 +9,9 @@ use crate::safety::ramp::Pose;
 use stoch_hardware::{RobotHardware, JOINT_COUNT};
 
 impl ControlLoop {
-    /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for.
+    /// The last line of defence: joint box, branch and servo speed, whatever the mode asked for,
+    /// and the lead over the measured angle when that limit is on (the pipeline then runs again,
+    /// so the box, branch and speed hold on what is sent).
     pub(super) fn limit_gate(
         &self,
         target: &Pose,
@@ -20,7 +22,7 @@ impl ControlLoop {
         let previous = self.last_commanded.or(measured).unwrap_or(*target);
         let mut flags = [false; JOINT_COUNT];
         let pose = std::array::from_fn(|leg| {
-            let out = limits.apply(target[leg], previous[leg], dt_s);
+            let out = limits.apply_near(target[leg], previous[leg], measured.map(|m| m[leg]), dt_s);
             let limited = out.joint_limited || out.rate_limited;
             flags[2 * leg] = limited;
             flags[2 * leg + 1] = limited;
