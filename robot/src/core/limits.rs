@@ -7,9 +7,9 @@
 //! per-joint rate clamp are monotone maps, so a previous command and a target that are both on
 //! the knee-back branch and in the box give a result that is too.
 //!
-//! The lead limit ([`JointLimits::hold_to_lead`], off unless configured) is applied by the loop,
-//! which has the encoders: it keeps each command within a bound of its joint's measured angle,
-//! and the full pipeline runs again on the result.
+//! The lead limit ([`JointLimits::hold_to_lead`]; 10° by default, 0 turns it off) is applied
+//! by the loop, which has the encoders: it keeps each command within a bound of its joint's
+//! measured angle, and the full pipeline runs again on the result.
 
 use super::geometry::LegJoints;
 

@@ -52,8 +52,8 @@ impl Default for AttitudeConfig {
             pitch_rate_gain_s: 0.06,
             rate_filter_s: 0.0,
             ramp_s: 1.0,
-            roll_integral_gain_per_s: 1.0,
-            pitch_integral_gain_per_s: 1.0,
+            roll_integral_gain_per_s: 1.5,
+            pitch_integral_gain_per_s: 0.5,
             pitch_integral_nose_down_only: true,
             max_correction_m: 0.03,
         }

@@ -109,8 +109,9 @@ pub struct LimitsConfig {
     /// Fraction of the servo limit the stride scaling aims for, leaving room for the filter.
     pub speed_headroom: f64,
     /// How far a command may lead its joint's measured angle (the encoders'), degrees; 0 is
-    /// off. About one tick's travel at the servo's no-load speed keeps a joint that a landing
-    /// back-drove from being driven past that speed (SIMULATION.md, Joint speeds).
+    /// off. About one tick's travel at the servo's no-load speed (10° against 9.2°) keeps a joint
+    /// that a landing back-drove from being driven past that speed (SIMULATION.md, Joint
+    /// speeds).
     pub servo_max_lead_deg: f64,
 }
 
@@ -121,7 +122,7 @@ impl Default for LimitsConfig {
             knee_range_deg: 70.0,
             servo_max_speed_deg_s: 461.0,
             speed_headroom: 0.98,
-            servo_max_lead_deg: 0.0,
+            servo_max_lead_deg: 10.0,
         }
     }
 }

@@ -87,16 +87,16 @@ fn default_yaw_deadband_rad_s() -> f64 {
 /// The shipped trot map (robot/default-config.toml names how it was measured).
 pub fn default_trot_map() -> VelocityMapConfig {
     VelocityMapConfig {
-        source: "stoch-robot sim-report --velocity-map, default config, 2026-12-23".into(),
+        source: "stoch-robot sim-report --velocity-map, default config, 2026-12-24".into(),
         frequency_hz: vec![0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5],
         forward_m_s: vec![
-            0.127, 0.195, 0.212, 0.232, 0.251, 0.264, 0.308, 0.444, 0.524,
+            0.127, 0.195, 0.212, 0.232, 0.251, 0.264, 0.308, 0.445, 0.525,
         ],
         turn_frequency_hz: 2.0,
-        turn: vec![0.3144, 0.375, 0.4375, 0.5, 0.75, 0.875, 1.0],
-        yaw_rate_rad_s: vec![0.0, 0.163, 0.504, 0.649, 0.867, 0.963, 1.277],
+        turn: vec![0.3148, 0.375, 0.4375, 0.5, 0.75, 0.875, 1.0],
+        yaw_rate_rad_s: vec![0.0, 0.165, 0.504, 0.648, 0.867, 1.016, 1.237],
         yaw_deadband_rad_s: default_yaw_deadband_rad_s(),
-        turn_forward_scale: vec![0.411, 0.422, 0.487, 0.545, 0.236, 0.168, 0.099],
+        turn_forward_scale: vec![0.409, 0.423, 0.486, 0.544, 0.236, 0.156, 0.084],
         inner_side_backward: true,
     }
 }
