@@ -93,7 +93,7 @@ impl JointLimits {
         let Some(measured) = measured else {
             return out;
         };
-        let held = self.hold_to_lead(out.joints, measured);
+        let held = self.hold_to_lead(out.joints, previous, measured);
         if held == out.joints {
             return out;
         }
@@ -105,17 +105,27 @@ impl JointLimits {
         }
     }
 
-    /// `joints` held within [`JointLimits::max_lead_rad`] of `measured`, joint by joint (as they
-    /// are when the limit is off).
-    pub fn hold_to_lead(&self, joints: LegJoints, measured: LegJoints) -> LegJoints {
+    /// This tick's command `joints` (after `previous`), each joint held within
+    /// [`JointLimits::max_lead_rad`] of `measured` as far as slowing it can: the hold never moves
+    /// a command back past `previous` nor on past `joints`. An encoder that reads far from where
+    /// its joint was sent (a wrong offset or direction, a slipped magnet) then stops that joint's
+    /// command instead of chasing it: a window that followed the reading would carry the command
+    /// away by the error every tick, and the servo with it, to the end of the joint's range.
+    /// Off (`joints` as they are) when the limit is 0.
+    pub fn hold_to_lead(
+        &self,
+        joints: LegJoints,
+        previous: LegJoints,
+        measured: LegJoints,
+    ) -> LegJoints {
         if self.max_lead_rad <= 0.0 {
             return joints;
         }
         let lead = self.max_lead_rad;
-        let hold = |c: f64, m: f64| c.clamp(m - lead, m + lead);
+        let hold = |c: f64, p: f64, m: f64| c.clamp(m - lead, m + lead).clamp(c.min(p), c.max(p));
         LegJoints::new(
-            hold(joints.hip_rad, measured.hip_rad),
-            hold(joints.knee_rad, measured.knee_rad),
+            hold(joints.hip_rad, previous.hip_rad, measured.hip_rad),
+            hold(joints.knee_rad, previous.knee_rad, measured.knee_rad),
         )
     }
 
@@ -159,18 +169,39 @@ mod tests {
     #[test]
     fn the_lead_limit_holds_each_joint_near_its_measured_angle_and_is_off_at_zero() {
         let measured = LegJoints::new(-0.5, 0.5);
+        let previous = LegJoints::new(-0.45, 0.45);
         let far = LegJoints::new(0.0, 0.4);
-        assert_eq!(limits().hold_to_lead(far, measured), far);
+        assert_eq!(limits().hold_to_lead(far, previous, measured), far);
         let lead = JointLimits {
             max_lead_rad: 0.1,
             ..limits()
         };
-        let held = lead.hold_to_lead(far, measured);
+        let held = lead.hold_to_lead(far, previous, measured);
         assert!((held.hip_rad - (-0.4)).abs() < 1e-12);
         assert!(
             (held.knee_rad - 0.4).abs() < 1e-12,
             "within the lead: unchanged"
         );
+    }
+
+    #[test]
+    fn the_lead_limit_stops_a_joint_whose_encoder_reads_far_off_rather_than_chasing_it() {
+        let lead = JointLimits {
+            max_lead_rad: 0.1,
+            ..limits()
+        };
+        // The encoder reads 0.3 rad above where the joint was sent; the command goes down.
+        let previous = LegJoints::new(-0.5, 0.5);
+        let next = LegJoints::new(-0.55, 0.45);
+        let reading = LegJoints::new(-0.2, 0.8);
+        let held = lead.hold_to_lead(next, previous, reading);
+        assert_eq!(
+            held, previous,
+            "held where it was, not carried up by the reading"
+        );
+        // Going up towards the reading, it is not held back at all.
+        let up = LegJoints::new(-0.45, 0.55);
+        assert_eq!(lead.hold_to_lead(up, previous, reading), up);
     }
 
     #[test]

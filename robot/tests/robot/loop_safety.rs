@@ -198,3 +198,25 @@ fn with_the_lead_limit_on_commands_stay_near_the_encoders_and_a_stuck_joint_is_s
         "the jammed joint is found although its command stays near it"
     );
 }
+
+#[test]
+fn an_encoder_offset_beyond_the_lead_limit_does_not_carry_its_joint_away() {
+    // The robot believes FR hip's encoder offset is 20° more than the simulated mounting's:
+    // every reading of that joint is 20° low, twice the lead limit.
+    let mut config = RobotConfig::default();
+    config.hardware.encoders.offset_rad[2] = 20f64.to_radians();
+    let mut rig = LoopRig::with_config(config).walking();
+    rig.run(150);
+    let asked: Vec<f64> = rig.records.iter().map(|r| r.joints.joints[2].target_rad).collect();
+    let (lo, hi) = asked
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), a| (lo.min(*a), hi.max(*a)));
+    for record in &rig.records {
+        let sent = record.joints.joints[2].commanded_rad;
+        assert!(
+            sent >= lo - 1e-9 && sent <= hi + 1e-9,
+            "tick {}: sent {sent} rad, outside what was ever asked ({lo} to {hi})",
+            record.tick
+        );
+    }
+}

@@ -242,6 +242,14 @@ proptest! {
         prop_assert!(q.flexion_rad() >= 0.0);
         prop_assert!((q.hip_rad - previous.hip_rad).abs() <= step);
         prop_assert!((q.knee_rad - previous.knee_rad).abs() <= step);
+        // The hold only slows: each joint ends between its previous command and where the
+        // plain pipeline would have sent it (up to the branch fold).
+        let plain = limits.apply(LegJoints::new(target.0, target.1), previous, dt_s).joints;
+        if q.flexion_rad() > 0.0 {
+            let between = |x: f64, a: f64, b: f64| x >= a.min(b) - 1e-12 && x <= a.max(b) + 1e-12;
+            prop_assert!(between(q.hip_rad, previous.hip_rad, plain.hip_rad));
+            prop_assert!(between(q.knee_rad, previous.knee_rad, plain.knee_rad));
+        }
         let reachable = off.0.abs() <= limits.max_lead_rad && off.1.abs() <= limits.max_lead_rad;
         let in_box = limits.hip.contains(measured.hip_rad) && limits.knee.contains(measured.knee_rad);
         if reachable && in_box && measured.flexion_rad() >= 0.0 {
