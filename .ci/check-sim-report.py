@@ -9,6 +9,11 @@ import json
 import sys
 
 SERVO_LIMIT_DEG_S = 461.0
+# The plant's joint speed over a tick (what an encoder read once a tick sees) stays within the
+# servo's no-load speed in every run without the attitude feedback (issue 10): measured at most
+# 456 deg/s with the lead limit; 486 deg/s in 8 of the 103 flat runs without it. With the
+# feedback on, the terrain runs still reach 469 to 499 deg/s, so those are not barred
+# (SIMULATION.md, section Joint speeds).
 # The paper's 0.6 m/s within 25 % (issue 10); measured 0.53 m/s at 2.5 Hz.
 TROT_TOP_SPEED_M_S = 0.45
 # Full turn in trot at 2 Hz; measured 0.26 and 0.27 m.
@@ -20,11 +25,12 @@ BOUND_GALLOP_SPEED_M_S = 0.05
 # path, 0.059 m/s the slowest of its one-at-a-time neighbours (SIMULATION.md, section Pace).
 PACE_SPEED_M_S = 0.05
 # Attitude feedback on the 10-degree side slopes: the issue's target is roll, pitch and tilt RMS
-# at most half open loop's at the same setpoints. Measured roll 0.37 and 0.43, pitch 0.18, tilt
-# 0.22 and 0.23, with the nose-down-only pitch integral (SIMULATION.md, section Attitude feedback).
+# at most half open loop's at the same setpoints. Measured roll 0.40 and 0.43, pitch 0.24 and
+# 0.25, tilt 0.27 and 0.29, with the nose-down-only pitch integral and the lead limit
+# (SIMULATION.md, section Attitude feedback).
 SIDE_SLOPE_RATIO = 0.5
-# With the feedback on, the trot makes headway on every terrain without a push: measured 0.14 m/s
-# over the step up at the least, and 0.34 m/s up the 10-degree slope. A two-way pitch integral,
+# With the feedback on, the trot makes headway on every terrain without a push: measured 0.26 m/s
+# over the step up at the least, and 0.40 m/s up the 10-degree slope. A two-way pitch integral,
 # which levels the climb too, had stopped it there (-0.03 m/s).
 FEEDBACK_HEADWAY_M_S = 0.1
 
@@ -98,10 +104,11 @@ def check_velocity(runs, check):
 
 
 # The odometry walk (SIMULATION.md, section Odometry): the issue's targets, a position drift
-# under 5 % of the distance and a yaw drift under 5 deg/min, are the bars (measured 1.7 % and
-# 0.6 deg/min since the IMU driver averages the MPU's FIFO over each tick). The same walk with
-# the attitude feedback on, corrected by the feedback's own slip tables, is held to the same bars
-# (measured 1.6 % and 0.9 deg/min; 4.7 % with the open-loop table).
+# under 5 % of the distance and a yaw drift under 5 deg/min, are the bars (measured 1.2 % and
+# 0.4 deg/min with the lead limit; 1.7 % and 0.6 deg/min before it). The same walk with the
+# attitude feedback on, corrected by the feedback's own slip tables, is held to the same bars
+# (measured 3.5 % and 0.65 deg/min; before the lead limit, with the earlier gains, 1.6 % and
+# 0.9 deg/min, and 4.7 % with the open-loop table).
 ODOMETRY_DISTANCE_ERROR_PERCENT = 5.0
 ODOMETRY_DRIFT_PERCENT = 5.0
 ODOMETRY_YAW_DRIFT_DEG_PER_MIN = 5.0
@@ -152,6 +159,9 @@ def main(path):
         check(r["peak_commanded_speed_deg_s"] <= SERVO_LIMIT_DEG_S + 1e-6,
               f"{label(r)}: commanded {r['peak_commanded_speed_deg_s']:.0f} deg/s")
         check(not r["faults"], f"{label(r)}: loop faults {r['faults']}")
+        if not r.get("attitude_feedback"):
+            check(r["peak_tick_joint_speed_deg_s"] <= SERVO_LIMIT_DEG_S,
+                  f"{label(r)}: joints moved {r['peak_tick_joint_speed_deg_s']:.0f} deg/s over a tick")
 
     def find(kind, gait, frequency_hz, amplitude=1.0, turn=0.0):
         for r in runs:

@@ -200,14 +200,18 @@ fn with_the_lead_limit_on_commands_stay_near_the_encoders_and_a_stuck_joint_is_s
 }
 
 #[test]
-fn an_encoder_offset_beyond_the_lead_limit_does_not_carry_its_joint_away() {
+fn an_encoder_offset_beyond_the_lead_limit_stops_its_joint_and_is_reported() {
     // The robot believes FR hip's encoder offset is 20° more than the simulated mounting's:
     // every reading of that joint is 20° low, twice the lead limit.
     let mut config = RobotConfig::default();
     config.hardware.encoders.offset_rad[2] = 20f64.to_radians();
     let mut rig = LoopRig::with_config(config).walking();
     rig.run(150);
-    let asked: Vec<f64> = rig.records.iter().map(|r| r.joints.joints[2].target_rad).collect();
+    let asked: Vec<f64> = rig
+        .records
+        .iter()
+        .map(|r| r.joints.joints[2].target_rad)
+        .collect();
     let (lo, hi) = asked
         .iter()
         .fold((f64::MAX, f64::MIN), |(lo, hi), a| (lo.min(*a), hi.max(*a)));
@@ -219,4 +223,8 @@ fn an_encoder_offset_beyond_the_lead_limit_does_not_carry_its_joint_away() {
             record.tick
         );
     }
+    assert!(
+        rig.saw(|e| matches!(e, LoopEvent::FaultRaised(FaultCode::StuckJoint(2)))),
+        "the joint that cannot follow is reported"
+    );
 }
