@@ -82,7 +82,7 @@ impl JointLimits {
     /// [`JointLimits::apply`], then, given the `measured` angles, the lead limit, with the
     /// pipeline run again on what it held back, so that the box, the branch and the servo speed
     /// hold on the result whatever was measured. Held back counts as rate limited.
-    pub fn apply_near(
+    pub fn apply_with_lead(
         &self,
         target: LegJoints,
         previous: LegJoints,

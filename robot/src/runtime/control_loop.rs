@@ -202,12 +202,19 @@ impl ControlLoop {
             Actuation::Pose(target) => Some(flatten(&target)),
             Actuation::Off => None,
         };
-        self.faults.on_tracking(
-            asked_flat.as_ref(),
-            &self.readings.joints,
-            timing.dt_s,
-            &mut |e| events.push(e),
-        );
+        let sent_flat = commanded.as_ref().map(flatten);
+        let tracking = asked_flat
+            .as_ref()
+            .zip(sent_flat.as_ref())
+            .map(|(asked, sent)| crate::safety::faults::Tracking {
+                asked,
+                sent,
+                lead_rad: self.controller.params().limits.max_lead_rad,
+            });
+        self.faults
+            .on_tracking(tracking, &self.readings.joints, timing.dt_s, &mut |e| {
+                events.push(e)
+            });
         self.hardware.advance_simulation(timing.dt_s);
         self.last_commanded = commanded;
 

@@ -27,6 +27,17 @@ impl Debounce {
     }
 }
 
+/// One tick's commands for the stuck-joint check ([`FaultMonitor::on_tracking`]), rad.
+#[derive(Clone, Copy, Debug)]
+pub struct Tracking<'a> {
+    /// What the mode commanded, before the loop's gate.
+    pub asked: &'a [f64; JOINT_COUNT],
+    /// What the gate sent to the servos.
+    pub sent: &'a [f64; JOINT_COUNT],
+    /// The lead limit (0: off).
+    pub lead_rad: f64,
+}
+
 /// Tracks every fault and the bus error counters reported in `telemetry/loop`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FaultMonitor {
@@ -141,23 +152,36 @@ impl FaultMonitor {
         self.apply(FaultCode::ServoBoard, change, emit);
     }
 
-    /// Compares commanded and measured joints while the servos are driven (`commanded` is
-    /// `None` with outputs off, which resets the timers and clears stuck-joint faults).
+    /// Whether `joint`, read at `measured_rad`, is further from its commands than a joint that
+    /// follows them can be ([`FaultMonitor::on_tracking`] says which bounds).
+    fn behind(&self, tracking: &Tracking<'_>, joint: usize, measured_rad: f64) -> bool {
+        let asked_far = (tracking.asked[joint] - measured_rad).abs() > self.stuck_error_rad;
+        let lead = tracking.lead_rad;
+        let sent_far = lead > 0.0 && (tracking.sent[joint] - measured_rad).abs() > lead;
+        asked_far || sent_far
+    }
+
+    /// Compares commanded and measured joints while the servos are driven (`None` with outputs
+    /// off, which resets the timers and clears stuck-joint faults). `tracking.asked` is the
+    /// mode's command before the loop's gate, held to `stuck_joint_error_deg`. With the lead
+    /// limit on, `tracking.sent` (what the gate let out) is also held to the lead: the gate
+    /// keeps a healthy joint within it, so a joint that stays further from what it was sent does
+    /// not follow, or its encoder reads it wrongly (an offset error between the lead and the
+    /// stuck bound freezes the command without taking the mode's target 25° away).
     pub fn on_tracking(
         &mut self,
-        commanded: Option<&[f64; JOINT_COUNT]>,
+        tracking: Option<Tracking<'_>>,
         measured: &[JointReading; JOINT_COUNT],
         dt_s: f64,
         emit: &mut impl FnMut(LoopEvent),
     ) {
-        for joint in 0..JOINT_COUNT {
+        for (joint, reading) in measured.iter().enumerate() {
             let fault = FaultCode::StuckJoint(joint as u8);
-            let reading = measured[joint];
-            let tracking_error = commanded
+            let behind = tracking
                 .filter(|_| reading.valid)
-                .map(|c| (c[joint] - reading.angle_rad).abs());
-            match tracking_error {
-                Some(error) if error > self.stuck_error_rad => {
+                .map(|t| self.behind(&t, joint, reading.angle_rad));
+            match behind {
+                Some(true) => {
                     self.stuck_for_s[joint] += dt_s;
                     if self.stuck_for_s[joint] >= self.stuck_time_s {
                         self.apply(fault, Some(true), emit);
@@ -165,14 +189,14 @@ impl FaultMonitor {
                 }
                 // Leaky: a joint that only now and then comes within the bound (a periodic
                 // command sweeping past a jammed joint) still accumulates stuck time.
-                Some(_) => {
+                Some(false) => {
                     self.stuck_for_s[joint] = (self.stuck_for_s[joint] - dt_s).max(0.0);
                     if self.stuck_for_s[joint] == 0.0 {
                         self.apply(fault, Some(false), emit);
                     }
                 }
                 // Unknown: an invalid reading keeps the timer; outputs off clears everything.
-                None if commanded.is_none() => {
+                None if tracking.is_none() => {
                     self.stuck_for_s[joint] = 0.0;
                     self.apply(fault, Some(false), emit);
                 }

@@ -322,3 +322,27 @@ fn a_robots_own_slip_table_is_not_paired_with_the_shipped_feedback_table() {
     let error = error_of("[control.odometry]\nslip_scales = {}\n");
     assert!(error.contains("slip_scales"), "{error}");
 }
+
+#[test]
+fn the_lead_limit_is_ten_degrees_by_default_zero_turns_it_off_and_bad_values_name_the_key() {
+    let lead_rad = |text: &str| {
+        let config = RobotConfig::from_toml(text).expect("valid");
+        Controller::new(&config.control)
+            .expect("valid")
+            .params()
+            .limits
+            .max_lead_rad
+    };
+    assert!((lead_rad("") - 10f64.to_radians()).abs() < 1e-12);
+    assert_eq!(
+        lead_rad("[control.limits]\nservo_max_lead_deg = 0.0\n"),
+        0.0
+    );
+    for bad in ["0.5", "91.0", "-1.0", "nan"] {
+        let message = error_of(&format!("[control.limits]\nservo_max_lead_deg = {bad}\n"));
+        assert!(
+            message.contains("control.limits.servo_max_lead_deg") && message.contains("0 for off"),
+            "{bad}: {message}"
+        );
+    }
+}

@@ -188,9 +188,11 @@ fn with_the_lead_limit_on_commands_stay_near_the_encoders_and_a_stuck_joint_is_s
         held > 0,
         "the walk reaches the lead, so the limit is exercised"
     );
+    // Jammed inside its swing, so that what is sent stays within the lead of it: only the
+    // mode's own command shows how far behind the joint is.
     rig.inject(Fault::StuckJoint {
         joint: 2,
-        angle_rad: 0.3,
+        angle_rad: -0.45,
     });
     let ticks = rig.run_until(100, |r| r.status.faults.contains(FaultCode::StuckJoint(2)));
     assert!(
@@ -227,4 +229,16 @@ fn an_encoder_offset_beyond_the_lead_limit_stops_its_joint_and_is_reported() {
         rig.saw(|e| matches!(e, LoopEvent::FaultRaised(FaultCode::StuckJoint(2)))),
         "the joint that cannot follow is reported"
     );
+}
+
+#[test]
+fn an_encoder_offset_between_the_lead_and_the_stuck_bound_is_reported_while_standing() {
+    // 12°: past the lead (10°), so the command freezes, but under the stuck bound (25°), so the
+    // mode's command alone would never look far enough from the reading.
+    let mut config = RobotConfig::default();
+    config.hardware.encoders.offset_rad[4] = -12f64.to_radians();
+    let mut rig = LoopRig::with_config(config);
+    rig.heartbeats(Some(5));
+    rig.mode(Mode::Stand);
+    rig.run_until(200, |r| r.status.faults.contains(FaultCode::StuckJoint(4)));
 }

@@ -235,7 +235,7 @@ proptest! {
         let previous = LegJoints::new(hip, hip + flex);
         prop_assume!(limits.hip.contains(previous.hip_rad) && limits.knee.contains(previous.knee_rad));
         let measured = LegJoints::new(hip + off.0, hip + flex + off.1);
-        let out = limits.apply_near(LegJoints::new(target.0, target.1), previous, Some(measured), dt_s);
+        let out = limits.apply_with_lead(LegJoints::new(target.0, target.1), previous, Some(measured), dt_s);
         let q = out.joints;
         let step = limits.max_speed_rad_s * dt_s + 1e-12;
         prop_assert!(limits.hip.contains(q.hip_rad) && limits.knee.contains(q.knee_rad));
@@ -243,8 +243,10 @@ proptest! {
         prop_assert!((q.hip_rad - previous.hip_rad).abs() <= step);
         prop_assert!((q.knee_rad - previous.knee_rad).abs() <= step);
         // The hold only slows: each joint ends between its previous command and where the
-        // plain pipeline would have sent it (up to the branch fold).
+        // plain pipeline would have sent it.
         let plain = limits.apply(LegJoints::new(target.0, target.1), previous, dt_s).joints;
+        // Not when the branch fold acted (Φ = 0): it puts both joints at one angle between the
+        // held hip and knee, which can lie past one joint's previous command.
         if q.flexion_rad() > 0.0 {
             let between = |x: f64, a: f64, b: f64| x >= a.min(b) - 1e-12 && x <= a.max(b) + 1e-12;
             prop_assert!(between(q.hip_rad, previous.hip_rad, plain.hip_rad));

@@ -22,7 +22,8 @@ impl ControlLoop {
         let previous = self.last_commanded.or(measured).unwrap_or(*target);
         let mut flags = [false; JOINT_COUNT];
         let pose = std::array::from_fn(|leg| {
-            let out = limits.apply_near(target[leg], previous[leg], measured.map(|m| m[leg]), dt_s);
+            let out =
+                limits.apply_with_lead(target[leg], previous[leg], measured.map(|m| m[leg]), dt_s);
             let limited = out.joint_limited || out.rate_limited;
             flags[2 * leg] = limited;
             flags[2 * leg + 1] = limited;
