@@ -159,8 +159,9 @@ def main(path):
         check(r["peak_commanded_speed_deg_s"] <= SERVO_LIMIT_DEG_S + 1e-6,
               f"{label(r)}: commanded {r['peak_commanded_speed_deg_s']:.0f} deg/s")
         # A robot that fell (an open-loop push run) lies on its legs, which then cannot follow
-        # their commands: a stuck joint after a fall is right. None is raised while walking.
-        check(r["fell"] or not r["faults"], f"{label(r)}: loop faults {r['faults']}")
+        # their commands: a stuck joint after a fall is right. None may be raised before.
+        check(not r["faults_before_fall"], f"{label(r)}: loop faults {r['faults_before_fall']} "
+              f"before any fall")
         if not r.get("attitude_feedback"):
             check(r["peak_tick_joint_speed_deg_s"] <= SERVO_LIMIT_DEG_S,
                   f"{label(r)}: joints moved {r['peak_tick_joint_speed_deg_s']:.0f} deg/s over a tick")

@@ -209,7 +209,11 @@ impl ControlLoop {
             .map(|(asked, sent)| crate::safety::faults::Tracking {
                 asked,
                 sent,
-                lead_rad: self.controller.params().limits.max_lead_rad,
+                // The gate held nothing without a full measured pose.
+                lead_rad: match measured {
+                    Some(_) => self.controller.params().limits.max_lead_rad,
+                    None => 0.0,
+                },
             });
         self.faults
             .on_tracking(tracking, &self.readings.joints, timing.dt_s, &mut |e| {

@@ -157,7 +157,8 @@ impl FaultMonitor {
     fn behind(&self, tracking: &Tracking<'_>, joint: usize, measured_rad: f64) -> bool {
         let asked_far = (tracking.asked[joint] - measured_rad).abs() > self.stuck_error_rad;
         let lead = tracking.lead_rad;
-        let sent_far = lead > 0.0 && (tracking.sent[joint] - measured_rad).abs() > lead;
+        // A hold that binds sends the reading ± the lead exactly, up to rounding.
+        let sent_far = lead > 0.0 && (tracking.sent[joint] - measured_rad).abs() > lead + 1e-9;
         asked_far || sent_far
     }
 

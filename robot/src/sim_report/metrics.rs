@@ -56,6 +56,7 @@ pub struct Accumulator {
     previous_contact: [bool; 4],
     touchdowns: [Vec<f64>; 4],
     faults: Vec<String>,
+    faults_before_fall: Vec<String>,
     pub trace: Vec<TracePoint>,
 }
 
@@ -119,6 +120,9 @@ pub struct RunMetrics {
     pub cost_of_transport: Option<f64>,
     /// Every loop fault raised during the run (e.g. a stuck joint), once each.
     pub faults: Vec<String>,
+    /// Those first raised before the run fell (all of them when it did not): a robot lying on
+    /// its legs cannot follow its commands, so a stuck joint after a fall says nothing.
+    pub faults_before_fall: Vec<String>,
 }
 
 impl Accumulator {
@@ -138,6 +142,9 @@ impl Accumulator {
         for fault in s.record.status.faults.iter() {
             let name = format!("{fault:?}");
             if !self.faults.contains(&name) {
+                if self.fell_at_s.is_none() {
+                    self.faults_before_fall.push(name.clone());
+                }
                 self.faults.push(name);
             }
         }
@@ -283,6 +290,7 @@ impl Accumulator {
                 fall_reason: self.fall_reason,
                 fall_time_s: self.fell_at_s,
                 faults: self.faults.clone(),
+                faults_before_fall: self.faults_before_fall.clone(),
                 ..RunMetrics::default()
             };
         };
@@ -321,6 +329,7 @@ impl Accumulator {
                 .to_degrees(),
             cost_of_transport: cot,
             faults: self.faults.clone(),
+            faults_before_fall: self.faults_before_fall.clone(),
         }
     }
 }

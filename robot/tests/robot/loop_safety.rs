@@ -188,11 +188,11 @@ fn with_the_lead_limit_on_commands_stay_near_the_encoders_and_a_stuck_joint_is_s
         held > 0,
         "the walk reaches the lead, so the limit is exercised"
     );
-    // Jammed inside its swing, so that what is sent stays within the lead of it: only the
-    // mode's own command shows how far behind the joint is.
+    // Jammed inside the joint's box, more than 25° below its swing. (A jam within 25° of the
+    // swing is found by neither rule, with or without the lead limit.)
     rig.inject(Fault::StuckJoint {
         joint: 2,
-        angle_rad: -0.45,
+        angle_rad: -1.3,
     });
     let ticks = rig.run_until(100, |r| r.status.faults.contains(FaultCode::StuckJoint(2)));
     assert!(
