@@ -137,7 +137,8 @@ impl App {
         self.gamepad.last_report = None;
         self.gamepad.limiter.reset();
         self.gamepad.velocity_limiter.reset();
-        // An e-stop still being repeated is what the operator asked for; a stand would end it.
+        // An e-stop still being repeated is what the operator asked for: a stand sent over it
+        // would be refused by a latched robot, or race the repeat on one the e-stop missed.
         if self.estop.is_some() || !self.walking_or_about_to() {
             return Vec::new();
         }

@@ -103,8 +103,6 @@ pub struct App {
     pub heartbeat: HeartbeatClock,
     /// An e-stop asked for and not yet reported latched: repeated until it is.
     pub estop: Option<EstopWatch>,
-    /// A quit was held back once because an e-stop is unconfirmed; the next one goes through.
-    pub quit_warned: bool,
     /// When the only robot present was first seen, none being named: it is driven once it has
     /// been the only one for [`super::drive::ONLY_ROBOT_SETTLE`].
     pub only_robot_since: Option<Duration>,
@@ -149,7 +147,6 @@ impl App {
             outbox: Outbox::default(),
             heartbeat: HeartbeatClock::new(*super::HEARTBEAT_HZ.start()),
             estop: None,
-            quit_warned: false,
             only_robot_since: None,
             test_freeze_key: false,
             gamepad: PadControl::default(),

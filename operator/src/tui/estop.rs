@@ -39,6 +39,8 @@ pub struct EstopWatch {
     pub asked_at: Duration,
     /// How many times it has been handed to the outbox, the first included.
     pub sends: u32,
+    /// A quit was held back once for it; the next one goes through.
+    pub quit_warned: bool,
     last_sent: Duration,
 }
 
@@ -49,8 +51,15 @@ impl EstopWatch {
             robot: robot.to_string(),
             asked_at: now,
             sends: 1,
+            quit_warned: false,
             last_sent: now,
         }
+    }
+
+    /// The operator asked again at `now` (a second press): one more send, the watch goes on.
+    pub fn asked_again(&mut self, now: Duration) {
+        self.sends += 1;
+        self.last_sent = now;
     }
 
     /// Whether the e-stop is due again at `now`; if it is, it counts as sent.

@@ -92,12 +92,7 @@ impl Outbox {
                     "e-stop goes first: {discarded} queued command(s) before it discarded"
                 ));
             }
-            // One pending e-stop per robot is enough: a newer one replaces it with a later
-            // deadline. Another robot's waits beside it (after a switch of robot).
-            match self.estops.iter_mut().find(|e| e.robot == item.robot) {
-                Some(pending) => *pending = item,
-                None => self.estops.push(item),
-            }
+            self.set_pending_estop(item);
             return;
         }
         if self.queue.len() >= QUEUE_CAPACITY {
@@ -109,6 +104,23 @@ impl Outbox {
             return;
         }
         self.queue.push_back(item);
+    }
+
+    /// Queues `robot`'s e-stop again (an unconfirmed one's repeat, [`crate::tui::estop`]).
+    /// Unlike [`Outbox::push`] it discards nothing: what is queued now was asked after the first
+    /// e-stop, which already cleared what came before it.
+    pub fn repeat_estop(&mut self, robot: &str, now: Duration) {
+        let item = self.item(robot, Command::Mode(Mode::Estop), now + PUBLISH_DEADLINE);
+        self.set_pending_estop(item);
+    }
+
+    /// One pending e-stop per robot is enough: a newer one replaces it with a later deadline.
+    /// Another robot's waits beside it (after a switch of robot).
+    fn set_pending_estop(&mut self, item: Outgoing) {
+        match self.estops.iter_mut().find(|e| e.robot == item.robot) {
+            Some(pending) => *pending = item,
+            None => self.estops.push(item),
+        }
     }
 
     /// True when a new heartbeat may be offered: none is waiting or being published.

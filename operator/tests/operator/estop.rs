@@ -178,6 +178,21 @@ fn stand_or_walk_asked_meanwhile_leave_the_estop_repeating() {
     );
     tick(&mut app, 250);
     assert_eq!(estops_out(&mut app), 1);
+    // The repeat discards nothing: the stand and walk asked after the first e-stop go out.
+    let queued: Vec<_> = app.outbox.queued().map(|o| o.command.clone()).collect();
+    assert!(queued.contains(&Command::Mode(Mode::Stand)), "{queued:?}");
+    assert!(queued.contains(&Command::Mode(Mode::Walk)), "{queued:?}");
+}
+
+#[test]
+fn a_second_press_counts_as_a_send_and_keeps_the_watch() {
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    tick(&mut app, 250);
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    let watch = app.estop.as_ref().expect("still watched");
+    assert_eq!((watch.sends, watch.asked_at), (3, at(0)));
+    assert!(draw(&app, 120, 40).contains("E-STOP NOT CONFIRMED: sent 3x"));
 }
 
 #[test]
@@ -195,6 +210,15 @@ fn quitting_with_an_unconfirmed_estop_asks_twice() {
         app.apply(AppEvent::Key(key(KeyCode::Char('q')))),
         vec![Effect::Quit]
     );
+    // The warning belongs to that e-stop: a later unconfirmed one warns again.
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    app.apply(AppEvent::Key(key(KeyCode::Char('q'))));
+    app.apply(message("dog1", Message::Status(latched(2)), 0.05));
+    app.apply(AppEvent::Key(key(KeyCode::Char('R'))));
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    assert!(app.apply(AppEvent::Key(key(KeyCode::Char('q')))).is_empty());
+    assert!(!app.quit);
     // Once confirmed, one q is enough.
     let mut app = driving("dog1");
     app.apply(AppEvent::Key(key(KeyCode::Char('x'))));

@@ -17,7 +17,10 @@ impl App {
     /// whether the first e-stop happened to arrive (a latched robot refuses them).
     pub(super) fn watch_estop(&mut self, robot: &str, mode: Mode) {
         match mode {
-            Mode::Estop => self.estop = Some(EstopWatch::new(robot, self.now)),
+            Mode::Estop => match self.estop.as_mut().filter(|w| w.robot == robot) {
+                Some(watch) => watch.asked_again(self.now),
+                None => self.estop = Some(EstopWatch::new(robot, self.now)),
+            },
             Mode::Reset => {
                 self.outbox.cancel_estop(robot);
                 self.stop_watching_estop("reset was asked for");
@@ -57,7 +60,7 @@ impl App {
                 crate::tui::estop::RETRY_EVERY.as_secs_f64()
             ));
         }
-        self.outbox.push(&robot, Command::Mode(Mode::Estop), now);
+        self.outbox.repeat_estop(&robot, now);
     }
 
     /// A status from `robot`, received at `at`: if it shows the latch, the e-stop is in force.
@@ -117,17 +120,14 @@ impl App {
     /// Whether quitting must wait for a second `q`: an e-stop is still unconfirmed, and quitting
     /// would end its repeats. Asks once; the next quit goes through.
     pub(super) fn hold_quit_for_estop(&mut self) -> bool {
-        let Some(watch) = &self.estop else {
+        let Some(watch) = self.estop.as_mut().filter(|w| !w.quit_warned) else {
             return false;
         };
-        if self.quit_warned {
-            return false;
-        }
-        self.quit_warned = true;
+        watch.quit_warned = true;
+        let robot = watch.robot.clone();
         self.log_local(format!(
-            "the e-stop of {} is not confirmed: quitting ends its repeats; press q again to quit \
-             anyway",
-            watch.robot
+            "the e-stop of {robot} is not confirmed: quitting ends its repeats; press q again to \
+             quit anyway"
         ));
         true
     }
