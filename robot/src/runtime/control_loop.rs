@@ -196,29 +196,13 @@ impl ControlLoop {
         let (commanded, limited) = self.gate(actuation, measured, timing.dt_s);
         let servo_frame = commanded.as_ref().map(|pose| self.servo_frame(pose));
         let servo_write_failures = self.actuate(servo_frame.as_ref(), &mut events);
-        // Tracking compares what the mode asked for, before the gate: the lead limit keeps what
-        // is sent near the measured angle, so a jammed joint would never look far behind.
-        let asked_flat = match actuation {
-            Actuation::Pose(target) => Some(flatten(&target)),
-            Actuation::Off => None,
-        };
-        let sent_flat = commanded.as_ref().map(flatten);
-        let tracking = asked_flat
-            .as_ref()
-            .zip(sent_flat.as_ref())
-            .map(|(asked, sent)| crate::safety::faults::Tracking {
-                asked,
-                sent,
-                // The gate held nothing without a full measured pose.
-                lead_rad: match measured {
-                    Some(_) => self.controller.params().limits.max_lead_rad,
-                    None => 0.0,
-                },
-            });
-        self.faults
-            .on_tracking(tracking, &self.readings.joints, timing.dt_s, &mut |e| {
-                events.push(e)
-            });
+        self.check_tracking(
+            actuation,
+            commanded.as_ref(),
+            measured,
+            timing.dt_s,
+            &mut events,
+        );
         self.hardware.advance_simulation(timing.dt_s);
         self.last_commanded = commanded;
 

@@ -55,8 +55,10 @@ pub struct Accumulator {
     previous_yaw: Option<f64>,
     previous_contact: [bool; 4],
     touchdowns: [Vec<f64>; 4],
+    /// Every fault raised, in the order first raised.
     faults: Vec<String>,
-    faults_before_fall: Vec<String>,
+    /// How many of `faults` were raised before the fall (`None`: not fallen).
+    faults_at_fall: Option<usize>,
     pub trace: Vec<TracePoint>,
 }
 
@@ -142,9 +144,6 @@ impl Accumulator {
         for fault in s.record.status.faults.iter() {
             let name = format!("{fault:?}");
             if !self.faults.contains(&name) {
-                if self.fell_at_s.is_none() {
-                    self.faults_before_fall.push(name.clone());
-                }
                 self.faults.push(name);
             }
         }
@@ -260,6 +259,7 @@ impl Accumulator {
         if reason.is_some() {
             self.fell_at_s = Some(s.time_s);
             self.fall_reason = reason;
+            self.faults_at_fall = Some(self.faults.len());
         }
     }
 
@@ -290,7 +290,7 @@ impl Accumulator {
                 fall_reason: self.fall_reason,
                 fall_time_s: self.fell_at_s,
                 faults: self.faults.clone(),
-                faults_before_fall: self.faults_before_fall.clone(),
+                faults_before_fall: self.faults_before_fall(),
                 ..RunMetrics::default()
             };
         };
@@ -329,8 +329,13 @@ impl Accumulator {
                 .to_degrees(),
             cost_of_transport: cot,
             faults: self.faults.clone(),
-            faults_before_fall: self.faults_before_fall.clone(),
+            faults_before_fall: self.faults_before_fall(),
         }
+    }
+
+    fn faults_before_fall(&self) -> Vec<String> {
+        let n = self.faults_at_fall.unwrap_or(self.faults.len());
+        self.faults[..n].to_vec()
     }
 }
 

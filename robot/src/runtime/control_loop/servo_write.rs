@@ -1,10 +1,13 @@
 //! The tick's output stage: the final limit gate on whatever pose the mode asked for, the
-//! servo frame for the gated pose, and the servo write with its one retry. A child module of
+//! servo frame for the gated pose, the servo write with its one retry, and the stuck-joint
+//! check of what was asked and sent against the encoders. A child module of
 //! `control_loop`, so it reads the loop's private state without widening its interface.
 //! Nothing here allocates.
 
-use super::{ControlLoop, EventBuffer};
+use super::{flatten, ControlLoop, EventBuffer};
 use crate::core::params::ServoFrame;
+use crate::safety::faults::Tracking;
+use crate::safety::modes::Actuation;
 use crate::safety::ramp::Pose;
 use stoch_hardware::{RobotHardware, JOINT_COUNT};
 
@@ -30,6 +33,41 @@ impl ControlLoop {
             out.joints
         });
         (pose, flags)
+    }
+
+    /// The stuck-joint check on this tick's commands: what the mode asked for, before the gate
+    /// (the lead limit keeps what is sent near the measured angle, so a jammed joint would never
+    /// look far behind that), and what the gate sent, held to the lead only when the gate could
+    /// hold (a full measured pose).
+    pub(super) fn check_tracking(
+        &mut self,
+        actuation: Actuation,
+        sent: Option<&Pose>,
+        measured: Option<Pose>,
+        dt_s: f64,
+        events: &mut EventBuffer,
+    ) {
+        let asked = match actuation {
+            Actuation::Pose(target) => Some(flatten(&target)),
+            Actuation::Off => None,
+        };
+        let sent = sent.map(flatten);
+        let lead_rad = match measured {
+            Some(_) => self.controller.params().limits.max_lead_rad,
+            None => 0.0,
+        };
+        let tracking = asked
+            .as_ref()
+            .zip(sent.as_ref())
+            .map(|(asked, sent)| Tracking {
+                asked,
+                sent,
+                lead_rad,
+            });
+        self.faults
+            .on_tracking(tracking, &self.readings.joints, dt_s, &mut |e| {
+                events.push(e)
+            });
     }
 
     /// Pulses and counts for the commanded pose, computed once per tick: while walking and the
