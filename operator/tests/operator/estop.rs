@@ -6,14 +6,13 @@ use std::time::Duration;
 
 use ratatui::crossterm::event::KeyCode;
 use stoch_operator::gamepad::PadState;
-use stoch_operator::tui::lane::{zenoh_publisher, Lanes};
 use stoch_operator::tui::outbox::Lane;
 use stoch_operator::tui::{App, AppEvent, Effect};
 use stoch_protocol::{decode_command_at, Command, CommandKind, Keys, Message, Mode, RobotMode};
 use tokio::sync::mpsc;
 
-use super::common::{free_endpoint, operator_session, unique_robot};
-use super::fixture::{message, status};
+use super::common::{free_endpoint, operator_session, spawn_lanes, unique_robot};
+use super::fixture::{last_log, message, presence, status};
 use super::keys::key;
 use super::render::draw;
 
@@ -28,15 +27,29 @@ fn driving(robot: &str) -> App {
     app
 }
 
-/// The e-stops waiting in the outbox, each taken and reported sent (as a lane would).
-fn estops_out(app: &mut App) -> usize {
-    let mut n = 0;
+/// A dashboard driving `dog1` whose `x` has just sent its first e-stop (taken by its lane).
+fn estopped() -> App {
+    let mut app = driving("dog1");
+    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
+    assert_eq!(estops_out(&mut app), 1);
+    app
+}
+
+/// The robots of the e-stops waiting in the outbox, each taken and reported sent (as a lane
+/// would), in the order they go out.
+fn estops_to(app: &mut App) -> Vec<String> {
+    let mut robots = Vec::new();
     while let Some(item) = app.outbox.take(Lane::Estop, app.now) {
         app.outbox.done(Lane::Estop, item.id, None, app.now);
         assert_eq!(item.command, Command::Mode(Mode::Estop));
-        n += 1;
+        robots.push(item.robot);
     }
-    n
+    robots
+}
+
+/// How many e-stops were waiting ([`estops_to`]).
+fn estops_out(app: &mut App) -> usize {
+    estops_to(app).len()
 }
 
 fn tick(app: &mut App, ms: u64) {
@@ -50,18 +63,9 @@ fn latched(tick: u64) -> stoch_protocol::Status {
     s
 }
 
-fn last_log(app: &App) -> String {
-    app.log
-        .last()
-        .map(|(_, l)| l.text.clone())
-        .unwrap_or_default()
-}
-
 #[test]
 fn an_unconfirmed_estop_goes_out_again_every_quarter_second_until_a_status_shows_the_latch() {
-    let mut app = driving("dog1");
-    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
-    assert_eq!(estops_out(&mut app), 1);
+    let mut app = estopped();
     tick(&mut app, 100);
     assert_eq!(estops_out(&mut app), 0, "not before the retry period");
     assert!(!draw(&app, 120, 40).contains("E-STOP NOT CONFIRMED"));
@@ -118,9 +122,7 @@ fn a_prompt_confirmation_sends_the_estop_once_and_never_shows_a_warning() {
 
 #[test]
 fn asking_for_reset_ends_the_repeats_and_says_the_estop_was_not_confirmed() {
-    let mut app = driving("dog1");
-    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
-    assert_eq!(estops_out(&mut app), 1);
+    let mut app = estopped();
     tick(&mut app, 250);
     assert_eq!(estops_out(&mut app), 1);
     app.apply(AppEvent::Key(key(KeyCode::Char('R'))));
@@ -165,9 +167,7 @@ fn a_reset_drops_a_repeat_still_waiting_for_a_busy_lane() {
 
 #[test]
 fn stand_or_walk_asked_meanwhile_leave_the_estop_repeating() {
-    let mut app = driving("dog1");
-    app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
-    assert_eq!(estops_out(&mut app), 1);
+    let mut app = estopped();
     app.apply(AppEvent::Key(key(KeyCode::Char(' '))));
     app.apply(AppEvent::Key(key(KeyCode::Enter)));
     assert!(app.estop.is_some());
@@ -232,11 +232,7 @@ fn quitting_with_an_unconfirmed_estop_asks_twice() {
 #[test]
 fn an_estop_before_the_only_robot_is_driven_drives_it_and_stops_it() {
     let mut app = App::new("laptop", None);
-    app.apply(AppEvent::Presence {
-        robot: "dog1".into(),
-        alive: true,
-        at: at(100),
-    });
+    app.apply(presence("dog1", true, 0.1));
     tick(&mut app, 200);
     assert_eq!(app.robot, None, "inside the settle time");
     let effects = app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
@@ -249,21 +245,13 @@ fn an_estop_before_the_only_robot_is_driven_drives_it_and_stops_it() {
 #[test]
 fn an_estop_with_several_robots_and_none_chosen_goes_to_each() {
     let mut app = App::new("laptop", None);
-    for (robot, ms) in [("dog1", 100), ("dog2", 120)] {
-        app.apply(AppEvent::Presence {
-            robot: robot.into(),
-            alive: true,
-            at: at(ms),
-        });
-    }
+    app.apply(presence("dog1", true, 0.1));
+    app.apply(presence("dog2", true, 0.12));
     app.apply(AppEvent::Key(key(KeyCode::Esc)));
-    let mut stopped = Vec::new();
-    while let Some(item) = app.outbox.take(Lane::Estop, app.now) {
-        app.outbox.done(Lane::Estop, item.id, None, app.now);
-        assert_eq!(item.command, Command::Mode(Mode::Estop));
-        stopped.push(item.robot);
-    }
-    assert_eq!(stopped, vec!["dog1".to_string(), "dog2".to_string()]);
+    assert_eq!(
+        estops_to(&mut app),
+        vec!["dog1".to_string(), "dog2".to_string()]
+    );
     assert!(
         last_log(&app).contains("cannot be confirmed here"),
         "{}",
@@ -300,11 +288,7 @@ fn a_pad_lost_while_the_estop_is_repeated_sends_no_stand() {
 fn switching_robots_keeps_the_pending_estop_and_says_it_went_unconfirmed() {
     let mut app = driving("dog1");
     app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
-    app.apply(AppEvent::Presence {
-        robot: "dog2".into(),
-        alive: true,
-        at: at(50),
-    });
+    app.apply(presence("dog2", true, 0.05));
     app.apply(AppEvent::Key(key(KeyCode::Char('o'))));
     app.apply(AppEvent::Key(key(KeyCode::Down)));
     app.apply(AppEvent::Key(key(KeyCode::Enter)));
@@ -356,13 +340,7 @@ async fn an_estop_put_before_the_robot_listens_is_repeated_and_arrives() {
     .await
     .expect("the robot's token is seen");
 
-    let (report_tx, mut reports) = mpsc::unbounded_channel();
-    let publisher = zenoh_publisher(
-        session.clone(),
-        tokio::runtime::Handle::current(),
-        "laptop".to_string(),
-    );
-    let lanes = Lanes::spawn(publisher, report_tx).expect("lanes");
+    let (lanes, mut reports) = spawn_lanes(&session, "laptop");
     let mut app = driving(&robot_id);
     app.apply(AppEvent::Key(key(KeyCode::Char('x'))));
     lanes.pump(&mut app.outbox, app.now);

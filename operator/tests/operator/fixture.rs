@@ -122,6 +122,23 @@ fn at(t: f64) -> Duration {
     Duration::from_secs_f64(t)
 }
 
+/// A robot's liveliness token appearing (`alive`) or going at `t` s.
+pub fn presence(robot: &str, alive: bool, t: f64) -> AppEvent {
+    AppEvent::Presence {
+        robot: robot.to_string(),
+        alive,
+        at: at(t),
+    }
+}
+
+/// The newest line of the dashboard's log ("" when it is empty).
+pub fn last_log(app: &App) -> String {
+    app.log
+        .last()
+        .map(|(_, l)| l.text.clone())
+        .unwrap_or_default()
+}
+
 pub fn message(robot: &str, message: Message, t: f64) -> AppEvent {
     AppEvent::Message {
         robot: robot.to_string(),

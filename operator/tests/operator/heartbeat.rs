@@ -3,12 +3,10 @@
 
 use std::time::Duration;
 
-use stoch_operator::tui::lane::{zenoh_publisher, Lanes};
 use stoch_operator::tui::outbox::{HeartbeatClock, Lane, Outbox};
 use stoch_protocol::{Command, Heartbeat};
-use tokio::sync::mpsc;
 
-use super::common::{operator_session, unique_robot};
+use super::common::{operator_session, spawn_lanes, unique_robot};
 use super::fake_robot::FakeRobot;
 
 /// Polls the clock every `poll` for `span` of simulated time, handing a heartbeat over when
@@ -84,13 +82,7 @@ async fn heartbeats_through_the_lane_reach_the_robot_in_order() {
     )
     .await
     .expect("robot present");
-    let (report_tx, mut reports) = mpsc::unbounded_channel();
-    let publisher = zenoh_publisher(
-        session.clone(),
-        tokio::runtime::Handle::current(),
-        "hb-test".to_string(),
-    );
-    let lanes = Lanes::spawn(publisher, report_tx).expect("lanes");
+    let (lanes, mut reports) = spawn_lanes(&session, "hb-test");
     let mut outbox = Outbox::default();
     let mut clock = HeartbeatClock::new(20.0);
     let (count, far) = (20u64, Duration::from_secs(3600));

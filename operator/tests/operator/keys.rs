@@ -220,11 +220,7 @@ fn without_a_robot_nothing_is_published() {
     let mut app = App::new("laptop", None);
     assert!(press(&mut app, key(KeyCode::Up)).is_empty());
     assert_eq!(app.outbox.queued().count(), 0);
-    let last = app
-        .log
-        .last()
-        .map(|(_, l)| l.text.clone())
-        .unwrap_or_default();
+    let last = super::fixture::last_log(&app);
     assert!(last.contains("no robot"), "{last}");
 }
 

@@ -11,7 +11,7 @@ use stoch_operator::tui::outbox::{Lane, Outgoing, PUBLISH_DEADLINE, QUEUE_CAPACI
 use stoch_operator::tui::{App, AppEvent};
 use stoch_protocol::{Command, Gait, Heartbeat, Message, Mode};
 
-use super::fixture::{message, status};
+use super::fixture::{last_log, message, status};
 use super::keys::key;
 
 fn at(t: f64) -> Duration {
@@ -61,13 +61,6 @@ fn lane_of(item: &Outgoing) -> Lane {
     } else {
         Lane::Commands
     }
-}
-
-fn last_log(app: &App) -> String {
-    app.log
-        .last()
-        .map(|(_, l)| l.text.clone())
-        .unwrap_or_default()
 }
 
 #[test]

@@ -8,16 +8,8 @@ use stoch_operator::tui::drive::ONLY_ROBOT_SETTLE;
 use stoch_operator::tui::{App, AppEvent, Effect};
 use stoch_protocol::{Command, Event, EventKind, JointsFrame, Message};
 
-use super::fixture::{message, status};
+use super::fixture::{message, presence, status};
 use super::keys::key;
-
-fn presence(robot: &str, alive: bool, t: f64) -> AppEvent {
-    AppEvent::Presence {
-        robot: robot.to_string(),
-        alive,
-        at: Duration::from_secs_f64(t),
-    }
-}
 
 fn tick(app: &mut App, t: f64) -> Vec<Effect> {
     app.apply(AppEvent::Tick {

@@ -65,7 +65,7 @@ impl App {
         self.send_asked(command)
     }
 
-    fn ask_mode(&mut self, mode: Mode) -> Vec<Effect> {
+    pub(super) fn ask_mode(&mut self, mode: Mode) -> Vec<Effect> {
         let Some(robot) = self.robot.clone() else {
             return match mode {
                 Mode::Estop => self.estop_undriven(),

@@ -95,10 +95,8 @@ impl App {
                 Vec::new()
             }
             [only] => {
-                let effects = self.select(only.clone());
-                self.asked_mode = Some(Mode::Estop);
-                self.watch_estop(only, Mode::Estop);
-                self.send_command(Command::Mode(Mode::Estop));
+                let mut effects = self.select(only.clone());
+                effects.extend(self.ask_mode(Mode::Estop));
                 effects
             }
             several => {
