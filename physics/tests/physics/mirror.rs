@@ -11,32 +11,26 @@
 use super::*;
 use stoch_robot::core::servo::PwmTiming;
 
-/// The default robot with every neutral pulse (the controller's and the simulated servos')
-/// moved to the nearest whole count, and the trot's diagonals in the given order.
+/// The default robot with every neutral pulse (the controller's and the simulated servos') at
+/// 1500 µs or moved to the nearest whole count from it, and the trot's diagonals in the given
+/// order. 1500 µs is set, not taken from the defaults, so that the test keeps its meaning if
+/// they are ever calibrated to a count.
 fn robot(neutral_on_a_count: bool, offsets_cycles: [f64; 4]) -> RobotConfig {
+    const NOMINAL_US: f64 = 1500.0;
     let mut config = RobotConfig::default();
     let pwm = PwmTiming::new(
         config.control.pwm.oscillator_hz,
         config.control.pwm.frequency_hz,
     );
-    let on_a_count = |us: f64| f64::from(pwm.counts(us)) / pwm.counts_per_us;
-    if neutral_on_a_count {
-        let s = &mut config.control.servos;
-        for servo in [
-            &mut s.fl_hip,
-            &mut s.fl_knee,
-            &mut s.fr_hip,
-            &mut s.fr_knee,
-            &mut s.hl_hip,
-            &mut s.hl_knee,
-            &mut s.hr_hip,
-            &mut s.hr_knee,
-        ] {
-            servo.neutral_us = on_a_count(servo.neutral_us);
-        }
-        for servo in &mut config.hardware.sim.servos {
-            servo.neutral_us = on_a_count(servo.neutral_us);
-        }
+    let neutral_us = match neutral_on_a_count {
+        true => f64::from(pwm.counts(NOMINAL_US)) / pwm.counts_per_us,
+        false => NOMINAL_US,
+    };
+    for servo in config.control.servos.in_channel_order_mut() {
+        servo.neutral_us = neutral_us;
+    }
+    for servo in &mut config.hardware.sim.servos {
+        servo.neutral_us = neutral_us;
     }
     config.control.gaits.trot.offsets_cycles = offsets_cycles;
     config

@@ -146,4 +146,18 @@ impl ServosConfig {
             &self.hr_knee,
         ]
     }
+
+    /// The servos in channel order, to change.
+    pub fn in_channel_order_mut(&mut self) -> [&mut ServoConfig; 8] {
+        [
+            &mut self.fl_hip,
+            &mut self.fl_knee,
+            &mut self.fr_hip,
+            &mut self.fr_knee,
+            &mut self.hl_hip,
+            &mut self.hl_knee,
+            &mut self.hr_hip,
+            &mut self.hr_knee,
+        ]
+    }
 }
