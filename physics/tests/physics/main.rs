@@ -15,7 +15,12 @@ use stoch_robot::config::RobotConfig;
 use stoch_robot::sim_report::{SimRun, TickSample};
 
 pub fn run() -> SimRun {
-    SimRun::new(&RobotConfig::default()).expect("the physics robot starts")
+    run_on(&RobotConfig::default())
+}
+
+/// The physics robot `config` describes, not yet standing.
+pub fn run_on(config: &RobotConfig) -> SimRun {
+    SimRun::new(config).expect("the physics robot starts")
 }
 
 /// Stands up and waits `settle_s`.
@@ -49,7 +54,7 @@ pub fn walk(
 
 /// [`walk`] on the robot `config` describes, with these setpoints.
 pub fn walk_on(config: &RobotConfig, setpoints: Setpoints, seconds: f64) -> Vec<TickSample> {
-    let mut sim = SimRun::new(config).expect("the physics robot starts");
+    let mut sim = run_on(config);
     sim.setpoints(setpoints);
     assert!(sim.start_walking(), "walk mode reached");
     assert!(sim.run_for(2.0, |_| {}));
