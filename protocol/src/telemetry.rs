@@ -145,7 +145,8 @@ pub struct OdometryFrame {
     pub velocity_m_s: [f64; 2],
     /// Rate of the heading, rad/s (positive: turning left).
     pub yaw_rate_rad_s: f64,
-    /// Path length travelled since start, m (the denominator of drift figures).
+    /// Path length travelled since start, m, in chords of 5 cm so that the sway within a
+    /// stride does not add to it (the denominator of drift figures).
     pub distance_m: f64,
     /// The legs whose kinematics made this tick's velocity, FL FR HL HR; none: the velocity
     /// is the last estimate, decaying.

@@ -162,6 +162,9 @@ pub struct OdometryEstimate {
     /// Forward, left, in the body's heading frame, m/s.
     pub velocity_m_s: [f64; 2],
     pub yaw_rate_rad_s: f64,
+    /// The length of the estimated path, m, measured in chords of [`DISTANCE_CHORD_M`] (and the
+    /// chord under way): the estimate sways within each stride, and summing every tick's
+    /// speed would add that sway to the distance.
     pub distance_m: f64,
     /// The legs that made this tick's velocity.
     pub stance: [bool; LEG_COUNT],
@@ -173,7 +176,34 @@ pub struct OdometryEstimate {
 pub struct OdometryState {
     pub last_stance_foot_m: [Option<[f64; 3]>; LEG_COUNT],
     pub yaw_unwrapped_rad: f64,
+    pub path: PathLength,
     pub estimate: OdometryEstimate,
+}
+
+/// How long a chord of the path is before it counts towards the distance, m: longer than the
+/// estimate's sway within a stride, short enough that a turn of 0.3 m radius reads 0.1 % short.
+pub const DISTANCE_CHORD_M: f64 = 0.05;
+
+/// The path's length in whole chords and where the chord under way started.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PathLength {
+    pub whole_chords_m: f64,
+    pub chord_start_m: [f64; 2],
+}
+
+impl PathLength {
+    /// The length with the path now at `position_m`: the chord under way ends there, and once
+    /// it is [`DISTANCE_CHORD_M`] long it counts and the next one starts.
+    pub fn advance(&mut self, position_m: [f64; 2]) -> f64 {
+        let [x, y] = self.chord_start_m;
+        let chord_m = libm::hypot(position_m[0] - x, position_m[1] - y);
+        if chord_m >= DISTANCE_CHORD_M {
+            self.whole_chords_m += chord_m;
+            self.chord_start_m = position_m;
+            return self.whole_chords_m;
+        }
+        self.whole_chords_m + chord_m
+    }
 }
 
 /// The estimator's state: fixed-size, no allocation.
@@ -185,6 +215,7 @@ pub struct Odometry {
     /// Each leg's foot in the body frame at the last tick, when it was in stance and read.
     last_stance_foot_m: [Option<[f64; 3]>; LEG_COUNT],
     yaw_unwrapped_rad: f64,
+    path: PathLength,
     estimate: OdometryEstimate,
 }
 
@@ -197,6 +228,7 @@ impl Odometry {
             hips_m: std::array::from_fn(|leg| [0.5 * dx * END[leg], 0.5 * dy * SIDE[leg]]),
             last_stance_foot_m: [None; LEG_COUNT],
             yaw_unwrapped_rad: 0.0,
+            path: PathLength::default(),
             estimate: OdometryEstimate::default(),
         }
     }
@@ -206,6 +238,7 @@ impl Odometry {
         OdometryState {
             last_stance_foot_m: self.last_stance_foot_m,
             yaw_unwrapped_rad: self.yaw_unwrapped_rad,
+            path: self.path,
             estimate: self.estimate,
         }
     }
@@ -214,6 +247,7 @@ impl Odometry {
     pub fn restore(&mut self, state: &OdometryState) {
         self.last_stance_foot_m = state.last_stance_foot_m;
         self.yaw_unwrapped_rad = state.yaw_unwrapped_rad;
+        self.path = state.path;
         self.estimate = state.estimate;
     }
 
@@ -286,7 +320,7 @@ impl Odometry {
         e.yaw_rad = wrap_to_pi(self.yaw_unwrapped_rad);
         e.velocity_m_s = velocity_m_s;
         e.yaw_rate_rad_s = yaw_rate_rad_s;
-        e.distance_m += libm::hypot(forward, left) * dt_s;
+        e.distance_m = self.path.advance(e.position_m);
         e.stance = foot_velocity.map(|v| v.is_some());
     }
 

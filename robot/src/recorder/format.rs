@@ -21,7 +21,8 @@ pub const MAGIC: &[u8; 8] = b"STOCHREC";
 /// configuration the rate filter and the ramp.
 /// 4: the controller's state carries the turn law in force, the velocity drive's its walking
 /// time, and a velocity map its forward-scale column and turn law.
-pub const FORMAT_VERSION: u16 = 4;
+/// 5: the odometry's state carries the path length's chord.
+pub const FORMAT_VERSION: u16 = 5;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";
 /// The Zenoh encoding of a recording's bytes.

@@ -4,6 +4,7 @@
 
 use super::rig::{SimRun, TickSample};
 use crate::config::RobotConfig;
+use crate::core::odometry::PathLength;
 use serde::Serialize;
 use std::fmt::Write as _;
 use stoch_protocol::angle::wrap_to_pi;
@@ -112,13 +113,16 @@ pub fn measure(samples: &[TickSample]) -> OdometryWalk {
     };
     let truth_yaw_rad = unwrap(|s| s.truth.yaw_rad);
     let odo_yaw_rad = unwrap(|s| s.record.odometry.yaw_rad);
-    let distance_m: f64 = samples
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (w[0].truth.position_m, w[1].truth.position_m);
-            (b[0] - a[0]).hypot(b[1] - a[1])
-        })
-        .sum();
+    let xy = |p: [f64; 3]| [p[0], p[1]];
+    // Measured as the odometry measures its own: in chords, so the trunk's sway within a
+    // stride is not distance walked.
+    let mut path = PathLength {
+        chord_start_m: xy(first.truth.position_m),
+        ..PathLength::default()
+    };
+    let distance_m = samples
+        .iter()
+        .fold(0.0, |_, s| path.advance(xy(s.truth.position_m)));
     let o0 = first.record.odometry;
     let (sin, cos) = wrap_to_pi(first.truth.yaw_rad - o0.yaw_rad).sin_cos();
     let error_m = |s: &TickSample| {

@@ -498,3 +498,32 @@ fn with_the_attitude_feedback_on_its_own_slip_tables_replace_the_open_loop_ones(
     let at_2_hz = stoch_robot::core::config::default_trot_attitude_slip_scale().forward_scale[2];
     assert!((shipped.scale(Gait::Trot, 2.0, 1.0, 0.0) - at_2_hz).abs() < 1e-12);
 }
+
+/// The path's length is counted in chords, so a trunk that surges back and forth and sways
+/// sideways within each stride reads the distance it made good: 3 cm of surge (its speed goes
+/// backwards for part of each stride) and 1 cm of sway at 2 Hz, on 0.3 m/s over 20 s. Summing
+/// each tick's speed would read 6.85 m of the 6 m; the chords read within 1 %, and a straight
+/// path exactly.
+#[test]
+fn the_distance_counts_chords_so_the_sway_within_a_stride_does_not_add_to_it() {
+    use stoch_robot::core::odometry::PathLength;
+    let at = |t: f64| {
+        [
+            0.3 * t + 0.03 * (2.0 * TAU * t).sin(),
+            0.01 * (2.0 * TAU * t + 1.0).sin(),
+        ]
+    };
+    let (mut swaying, mut straight) = (PathLength::default(), PathLength::default());
+    swaying.chord_start_m = at(0.0);
+    let (mut sway_m, mut straight_m, mut ticks_m) = (0.0, 0.0, 0.0);
+    for tick in 1..=1000 {
+        let t = tick as f64 * DT_S;
+        let (p, q) = (at(t), at(t - DT_S));
+        ticks_m += (p[0] - q[0]).hypot(p[1] - q[1]);
+        sway_m = swaying.advance(p);
+        straight_m = straight.advance([0.3 * t, 0.0]);
+    }
+    assert!(ticks_m > 6.8, "the case tests something: {ticks_m} m");
+    assert!((sway_m / 6.0 - 1.0).abs() < 0.01, "{sway_m} m");
+    assert!((straight_m - 6.0).abs() < 1e-9, "{straight_m} m");
+}
