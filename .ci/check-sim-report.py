@@ -24,13 +24,14 @@ BOUND_GALLOP_SPEED_M_S = 0.05
 # Pace walks forward across its 1 to 2.5 Hz band; measured 0.078 to 0.300 m/s with the rocking
 # path, 0.059 m/s the slowest of its one-at-a-time neighbours (SIMULATION.md, section Pace).
 PACE_SPEED_M_S = 0.05
-# Attitude feedback on the 10-degree side slopes: the issue's target is roll, pitch and tilt RMS
-# at most half open loop's at the same setpoints. Measured roll 0.40 and 0.43, pitch 0.24 and
-# 0.25, tilt 0.27 and 0.29, with the nose-down-only pitch integral and the lead limit
-# (SIMULATION.md, section Attitude feedback).
+# Attitude feedback on the 10-degree side slopes and the rough heightfield: the issue's target is
+# roll and pitch RMS at most half open loop's at the same setpoints (tilt too on the slopes).
+# Measured with the swing scale (SIMULATION.md, section Attitude feedback): side slopes roll 0.41,
+# pitch 0.21, tilt 0.25; rough ground roll 0.45 and pitch 0.46 (0.56 and 0.54 without it).
 SIDE_SLOPE_RATIO = 0.5
-# With the feedback on, the trot makes headway on every terrain without a push: measured 0.26 m/s
-# over the step up at the least, and 0.40 m/s up the 10-degree slope. A two-way pitch integral,
+ROUGH_RATIO = 0.5
+# With the feedback on, the trot makes headway on every terrain without a push: measured 0.22 m/s
+# over the step up at the least, and 0.39 m/s up the 10-degree slope. A two-way pitch integral,
 # which levels the climb too, had stopped it there (-0.03 m/s).
 FEEDBACK_HEADWAY_M_S = 0.1
 
@@ -39,8 +40,8 @@ def check_terrain(runs, summary, check):
     """The terrain matrix: open loop vs attitude feedback (kind "terrain"). Open-loop runs may
     fall (that is what the pushes test); the feedback must halve the side slopes' roll, pitch
     and tilt, fall under no more pushes than open loop and under none that open loop survives,
-    and never fall or stall on a terrain without a push. Rough ground's ratios are printed
-    against the same target, which they miss by a little (SIMULATION.md says by how much)."""
+    and never fall or stall on a terrain without a push. Rough ground's roll and pitch are held
+    to the same half."""
     terrain_runs = [r for r in runs if r["kind"] == "terrain"]
     if not terrain_runs:
         check(False, "no terrain runs in the report")
@@ -59,12 +60,12 @@ def check_terrain(runs, summary, check):
             check(ratio <= SIDE_SLOPE_RATIO,
                   f"terrain {name}: {axis} RMS feedback/open {ratio:.2f} > {SIDE_SLOPE_RATIO}")
     rough = pairs.get("rough")
+    check(rough is not None, "terrain rough: no open/feedback pair")
     if rough is not None:
         for axis in ("roll", "pitch"):
             ratio = rough[f"{axis}_ratio"]
-            met = "met" if ratio <= SIDE_SLOPE_RATIO else "NOT met"
-            print(f"terrain rough: {axis} RMS ratio {ratio:.2f}; the issue's target "
-                  f"({SIDE_SLOPE_RATIO}) {met}")
+            check(ratio <= ROUGH_RATIO,
+                  f"terrain rough: {axis} RMS feedback/open {ratio:.2f} > {ROUGH_RATIO}")
     for name, p in pairs.items():
         if not name.startswith("push"):
             check(not p["feedback_fell"], f"terrain {name}: fell with attitude feedback")

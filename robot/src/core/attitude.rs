@@ -41,6 +41,15 @@
 //! four planted feet, where that k_d oscillated and spun the robot in place. So the correction
 //! ramps in over `ramp_s` after each start (the time is in the memory), and the rates can be
 //! low-passed (`rate_filter_s`, a first-order filter whose state is in the memory too).
+//!
+//! A leg in swing is asked for `swing_scale` times the correction (2 by default), clamped to
+//! c_max like every other. In a trot the trunk stands on one diagonal pair, and the levers above
+//! make that pair's corrections equal and opposite: they tilt the trunk about the axis across
+//! their diagonal and cannot touch the tilt about the diagonal itself, the hinge the trunk
+//! rocks on. Only the other pair, landing, can take that out, and it does so at touchdown, the
+//! moment it takes the load, without waiting a tick and the servos' lag for the trunk to answer.
+//! So its correction is worth more than the stance pair's. Which legs are in stance comes from
+//! the caller (the gait's stance windows while walking; every leg while a pose is held).
 
 use super::config::AttitudeConfig;
 use super::geometry::{FootPosition, LEG_COUNT};
@@ -67,6 +76,9 @@ pub struct AttitudeGains {
     pub pitch_integral_nose_down_only: bool,
     /// c_max: the largest leg-length change the law may ask for, m.
     pub max_correction_m: f64,
+    /// A leg in swing is asked for this many times the correction of a leg in stance (before
+    /// the clamp to c_max).
+    pub swing_scale: f64,
     /// a_X of the foot filter, 1/s.
     pub foot_filter_gain_per_s: f64,
     /// Hip spacing front to hind and left to right, m.
@@ -121,6 +133,7 @@ impl AttitudeGains {
             integral_gain_per_s: [c.roll_integral_gain_per_s, c.pitch_integral_gain_per_s],
             pitch_integral_nose_down_only: c.pitch_integral_nose_down_only,
             max_correction_m: c.max_correction_m,
+            swing_scale: c.swing_scale,
             foot_filter_gain_per_s: params.foot_filter_gain_per_s,
             hip_spacing_m,
         }
@@ -147,8 +160,13 @@ impl AttitudeGains {
     }
 
     /// The correction per leg (m, positive extends) for this sample's attitude and the memory's
-    /// integral and filtered rates, clamped.
-    pub fn correction_m(&self, s: &AttitudeSample, memory: &AttitudeMemory) -> [f64; LEG_COUNT] {
+    /// integral and filtered rates, `swing_scale` times that for a leg not in `stance`, clamped.
+    pub fn correction_m(
+        &self,
+        s: &AttitudeSample,
+        stance: &[bool; LEG_COUNT],
+        memory: &AttitudeMemory,
+    ) -> [f64; LEG_COUNT] {
         let [kp_roll, kp_pitch] = self.drop_gain;
         let [kd_roll, kd_pitch] = self.rate_gain_s;
         let [ki_roll, ki_pitch] = self.integral_gain_per_s;
@@ -175,7 +193,8 @@ impl AttitudeGains {
                 + kd_pitch * pitch_rate
                 + ki_roll * lateral * int_roll
                 + ki_pitch * longitudinal * int_pitch;
-            (ramp * c).clamp(-c_max, c_max)
+            let scale = if stance[leg] { 1.0 } else { self.swing_scale };
+            (scale * ramp * c).clamp(-c_max, c_max)
         })
     }
 
@@ -216,13 +235,14 @@ impl AttitudeGains {
 
     /// One tick: the correction for this sample, and the Δ that puts each filtered foot exactly
     /// that far from its path after a controller step of `dt_s` (clamped as the controller
-    /// clamps it). `offset` is each foot filter's Δ-made offset now
+    /// clamps it). `stance` says which legs carry the trunk now; `offset` is each foot filter's Δ-made offset now
     /// (`Controller::foot_feedback_offsets`). Disabled, Δ is zero and the memory is reset: the
     /// gait runs open loop exactly. With an invalid or non-finite sample Δ is zero too, so the
     /// correction decays with the filter's time constant 1/a_X, and the integral is held.
     pub fn step(
         &self,
         s: &AttitudeSample,
+        stance: &[bool; LEG_COUNT],
         offset: &[FootPosition; LEG_COUNT],
         memory: &AttitudeMemory,
         dt_s: f64,
@@ -255,7 +275,7 @@ impl AttitudeGains {
             };
         }
         let memory = self.integrate(s, memory, dt_s);
-        let correction_m = self.correction_m(s, &memory);
+        let correction_m = self.correction_m(s, stance, &memory);
         let delta = std::array::from_fn(|leg| {
             FootPosition::new(0.0, (-correction_m[leg] - offset[leg].y_m * decay) / weight)
         });

@@ -21,7 +21,8 @@ pub const MAGIC: &[u8; 8] = b"STOCHREC";
 /// configuration the rate filter and the ramp.
 /// 4: the controller's state carries the turn law in force, the velocity drive's its walking
 /// time, and a velocity map its forward-scale column and turn law.
-/// 5: the odometry's state carries the path length's chord.
+/// 5: the attitude feedback's configuration carries its swing scale, and the odometry's state
+/// the path length's chord.
 pub const FORMAT_VERSION: u16 = 5;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";

@@ -11,6 +11,8 @@ const FR: usize = 1;
 const HL: usize = 2;
 const HR: usize = 3;
 const HIP_SPACING_M: [f64; 2] = [0.25, 0.24];
+/// Every leg carries the trunk: the swing scale does not act.
+const STANCE: [bool; LEG_COUNT] = [true; LEG_COUNT];
 const NONE: [FootPosition; LEG_COUNT] = [FootPosition { x_m: 0.0, y_m: 0.0 }; LEG_COUNT];
 
 fn gains() -> AttitudeGains {
@@ -23,6 +25,7 @@ fn gains() -> AttitudeGains {
         integral_gain_per_s: [0.0, 0.0],
         pitch_integral_nose_down_only: false,
         max_correction_m: 0.03,
+        swing_scale: 2.0,
         foot_filter_gain_per_s: 10.0,
         hip_spacing_m: HIP_SPACING_M,
     }
@@ -49,7 +52,13 @@ fn decay_and_weight() -> (f64, f64) {
 
 #[test]
 fn level_and_still_asks_for_nothing() {
-    let step = gains().step(&sample(0.0, 0.0), &NONE, &AttitudeMemory::default(), DT_S);
+    let step = gains().step(
+        &sample(0.0, 0.0),
+        &STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
     assert_eq!(step.delta, NONE);
     assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
@@ -59,6 +68,7 @@ fn left_side_up_shortens_the_left_legs_and_extends_the_right_ones_by_the_derived
     let roll_rad = 2f64.to_radians();
     let step = gains().step(
         &sample(roll_rad, 0.0),
+        &STANCE,
         &NONE,
         &AttitudeMemory::default(),
         DT_S,
@@ -78,7 +88,13 @@ fn left_side_up_shortens_the_left_legs_and_extends_the_right_ones_by_the_derived
 
 #[test]
 fn nose_down_extends_the_front_legs_and_shortens_the_hind_ones() {
-    let step = gains().step(&sample(0.0, 0.03), &NONE, &AttitudeMemory::default(), DT_S);
+    let step = gains().step(
+        &sample(0.0, 0.03),
+        &STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
     let expected = 0.4 * 0.125 * 0.03f64.sin();
     let [fl, fr, hl, hr] = step.correction_m;
     assert!(close(fl, expected) && close(fr, expected), "{step:?}");
@@ -91,7 +107,7 @@ fn delta_accounts_for_the_offset_the_filter_already_has() {
     // the decayed offset to exactly the new correction.
     let offset = [FootPosition::new(0.0, -0.005); LEG_COUNT];
     let s = sample(-0.04, 0.0);
-    let step = gains().step(&s, &offset, &AttitudeMemory::default(), DT_S);
+    let step = gains().step(&s, &STANCE, &offset, &AttitudeMemory::default(), DT_S);
     let (decay, weight) = decay_and_weight();
     for (leg, (o, d)) in offset.iter().zip(step.delta).enumerate() {
         let after = o.y_m * decay + d.y_m * weight;
@@ -101,12 +117,98 @@ fn delta_accounts_for_the_offset_the_filter_already_has() {
 
 #[test]
 fn a_large_tilt_is_bounded_by_the_maximum_correction() {
-    let step = gains().step(&sample(-0.5, 0.4), &NONE, &AttitudeMemory::default(), DT_S);
+    let step = gains().step(
+        &sample(-0.5, 0.4),
+        &STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
     for c in step.correction_m {
         assert!(c.abs() <= 0.03, "{step:?}");
     }
     // Roll right side up and nose down: FL is low on both counts and HR high on both.
     assert!(close(step.correction_m[FL], 0.03) && close(step.correction_m[HR], -0.03));
+}
+
+/// A trot's stance: FL and HR carry the trunk, FR and HL swing.
+const TROT_STANCE: [bool; LEG_COUNT] = [true, false, false, true];
+
+#[test]
+fn a_swing_leg_is_asked_for_swing_scale_times_the_correction_and_the_bound_still_holds() {
+    let tilted = sample(2f64.to_radians(), -1f64.to_radians());
+    let all = gains().step(&tilted, &STANCE, &NONE, &AttitudeMemory::default(), DT_S);
+    let trot = gains().step(
+        &tilted,
+        &TROT_STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
+    for leg in [FL, HR] {
+        assert!(
+            close(trot.correction_m[leg], all.correction_m[leg]),
+            "{trot:?}"
+        );
+    }
+    for leg in [FR, HL] {
+        assert!(
+            close(trot.correction_m[leg], 2.0 * all.correction_m[leg]),
+            "{trot:?}"
+        );
+        assert!(
+            all.correction_m[leg].abs() > 1e-4,
+            "the case tests something"
+        );
+    }
+    // Δ puts each foot exactly its own correction from its path, the scaled ones included.
+    let (_, weight) = decay_and_weight();
+    for leg in 0..LEG_COUNT {
+        assert!((trot.delta[leg].y_m * weight + trot.correction_m[leg]).abs() < 1e-15);
+    }
+    // 0.8° of roll asks 0.5 · 0.12 · sin(0.8°) = 0.84 mm of every leg: under a 1 mm bound for
+    // the stance legs, over it, at 1.68 mm, for the swing legs, which get the bound.
+    let tight = AttitudeGains {
+        max_correction_m: 0.001,
+        drop_gain: [0.5, 0.0],
+        rate_gain_s: [0.0, 0.0],
+        ..gains()
+    };
+    let roll = tight.step(
+        &sample(0.8f64.to_radians(), 0.0),
+        &TROT_STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
+    let c = 0.5 * 0.12 * 0.8f64.to_radians().sin();
+    // Left side up: the left legs shorten, the right ones extend.
+    let expected = [-c, 0.001, -0.001, c];
+    for (got, want) in roll.correction_m.iter().zip(expected) {
+        assert!(close(*got, want), "{roll:?}");
+    }
+}
+
+/// The levers make a diagonal pair's corrections equal and opposite, whatever the tilt and its
+/// rates: a stance pair tilts the trunk about the axis across its diagonal and never about the
+/// diagonal itself, which only the landing pair can level (the reason for the swing scale).
+#[test]
+fn a_diagonal_pairs_corrections_are_equal_and_opposite() {
+    for (roll_deg, pitch_deg, roll_rate, pitch_rate) in [
+        (2.0, 0.0, 0.0, 0.0),
+        (0.0, -3.0, 0.4, 0.0),
+        (1.5, 2.5, -0.3, 0.7),
+    ] {
+        let s = AttitudeSample {
+            roll_rate_rad_s: roll_rate,
+            pitch_rate_rad_s: pitch_rate,
+            ..sample(f64::to_radians(roll_deg), f64::to_radians(pitch_deg))
+        };
+        let [fl, fr, hl, hr] = gains()
+            .step(&s, &STANCE, &NONE, &AttitudeMemory::default(), DT_S)
+            .correction_m;
+        assert!(close(fl, -hr) && close(fr, -hl), "{:?}", [fl, fr, hl, hr]);
+    }
 }
 
 #[test]
@@ -116,7 +218,13 @@ fn the_rate_term_damps_the_motion_it_sees() {
         valid: true,
         ..AttitudeSample::default()
     };
-    let step = gains().step(&rolling_left_up, &NONE, &AttitudeMemory::default(), DT_S);
+    let step = gains().step(
+        &rolling_left_up,
+        &STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
     // The left hips rise at (W/2)·0.5 m/s: they shorten by k_d times that.
     let expected = 0.05 * 0.12 * 0.5;
     let [fl, fr, hl, hr] = step.correction_m;
@@ -132,7 +240,7 @@ fn the_rate_term_damps_the_motion_it_sees() {
         rate_gain_s: [0.05, 0.0],
         ..gains()
     };
-    let step = roll_only.step(&pitching, &NONE, &AttitudeMemory::default(), DT_S);
+    let step = roll_only.step(&pitching, &STANCE, &NONE, &AttitudeMemory::default(), DT_S);
     assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
 
@@ -151,7 +259,7 @@ fn the_rate_term_acts_on_the_low_passed_rate() {
     let mut memory = AttitudeMemory::default();
     let follow = 1.0 - (-DT_S / 0.04f64).exp();
     for tick in 1..=5 {
-        let step = g.step(&rolling_left_up, &NONE, &memory, DT_S);
+        let step = g.step(&rolling_left_up, &STANCE, &NONE, &memory, DT_S);
         memory = step.memory;
         // A first-order low-pass from rest: 0.5 (1 − (1 − follow)^n) after n ticks.
         let filtered = 0.5 * (1.0 - (1.0 - follow).powi(tick));
@@ -189,7 +297,7 @@ fn on_a_trunk_that_follows_the_legs_a_raw_rate_gain_past_a_quarter_tick_oscillat
                 valid: true,
                 ..AttitudeSample::default()
             };
-            let step = g.step(&s, &NONE, &memory, DT_S);
+            let step = g.step(&s, &STANCE, &NONE, &memory, DT_S);
             memory = step.memory;
             // The right legs extend by c and the left shorten by c: the right side rises.
             let next = -(step.correction_m[FR] - step.correction_m[FL]) / 0.24;
@@ -213,10 +321,10 @@ fn after_a_walk_starts_the_correction_ramps_in() {
         ..gains()
     };
     let tilted = sample(0.1, 0.0);
-    let full = gains().correction_m(&tilted, &AttitudeMemory::default());
+    let full = gains().correction_m(&tilted, &STANCE, &AttitudeMemory::default());
     let mut memory = AttitudeMemory::default();
     for tick in 1..=8 {
-        let step = g.step(&tilted, &NONE, &memory, DT_S);
+        let step = g.step(&tilted, &STANCE, &NONE, &memory, DT_S);
         memory = step.memory;
         // The ramp counts this tick: min(n dt / ramp, 1) of the full correction.
         let share = (tick as f64 * DT_S / 0.1).min(1.0);
@@ -240,7 +348,7 @@ fn the_integral_grows_with_a_steady_tilt_and_stops_at_the_bound() {
     let mut offset = NONE;
     let (decay, weight) = decay_and_weight();
     for tick in 1..=10 {
-        let step = g.step(&s, &offset, &memory, DT_S);
+        let step = g.step(&s, &STANCE, &offset, &memory, DT_S);
         memory = step.memory;
         // After n ticks: ∫ = n dt sin(roll), correction on FR = k_i (W/2) ∫.
         let expected = 2.0 * 0.12 * tick as f64 * DT_S * 0.1f64.sin();
@@ -254,7 +362,7 @@ fn the_integral_grows_with_a_steady_tilt_and_stops_at_the_bound() {
     }
     // The integral holds at the bound: k_i (W/2) ∫ ≤ c_max.
     for _ in 0..10_000 {
-        memory = g.step(&s, &offset, &memory, DT_S).memory;
+        memory = g.step(&s, &STANCE, &offset, &memory, DT_S).memory;
     }
     assert!(
         close(2.0 * 0.12 * memory.tilt_integral_s[0], 0.03),
@@ -276,7 +384,7 @@ fn disabled_invalid_or_not_finite_gives_no_delta() {
         enabled: false,
         ..gains()
     };
-    let step = off.step(&tilted, &offset, &memory, DT_S);
+    let step = off.step(&tilted, &STANCE, &offset, &memory, DT_S);
     assert_eq!((step.delta, step.memory), (NONE, AttitudeMemory::default()));
     let invalid = AttitudeSample {
         valid: false,
@@ -287,14 +395,14 @@ fn disabled_invalid_or_not_finite_gives_no_delta() {
         ..tilted
     };
     for s in [invalid, nan] {
-        let step = gains().step(&s, &offset, &memory, DT_S);
+        let step = gains().step(&s, &STANCE, &offset, &memory, DT_S);
         // Δ = 0: the correction decays with the filter, and the integral is held.
         assert_eq!((step.delta, step.memory), (NONE, memory));
         let (decay, _) = decay_and_weight();
         assert!(close(step.correction_m[FL], 0.004 * decay));
     }
     // A zero-length tick cannot move the filter: no Δ rather than an unbounded one.
-    let step = gains().step(&tilted, &offset, &memory, 0.0);
+    let step = gains().step(&tilted, &STANCE, &offset, &memory, 0.0);
     assert_eq!(step.delta, NONE);
 }
 
@@ -314,6 +422,7 @@ fn through_the_controller_the_feet_sit_exactly_the_correction_from_the_open_loop
         let s = sample(roll_rad, 0.02);
         let step = g.step(
             &s,
+            &STANCE,
             &closed.foot_feedback_offsets(),
             &closed.attitude_memory(),
             DT_S,
@@ -333,6 +442,7 @@ fn through_the_controller_the_feet_sit_exactly_the_correction_from_the_open_loop
     }
     let step = g.step(
         &sample(0.0, 0.0),
+        &STANCE,
         &closed.foot_feedback_offsets(),
         &closed.attitude_memory(),
         DT_S,
@@ -460,7 +570,7 @@ fn the_nose_down_only_pitch_integral_levels_a_descent_and_never_a_climb() {
     let half_l = 0.5 * HIP_SPACING_M[0];
     let run = |pitch_rad: f64, ticks: usize, memory: AttitudeMemory| {
         (0..ticks).fold((memory, [0.0; LEG_COUNT]), |(memory, _), _| {
-            let step = g.step(&sample(0.0, pitch_rad), &NONE, &memory, DT_S);
+            let step = g.step(&sample(0.0, pitch_rad), &STANCE, &NONE, &memory, DT_S);
             (step.memory, step.correction_m)
         })
     };
@@ -485,7 +595,52 @@ fn the_nose_down_only_pitch_integral_levels_a_descent_and_never_a_climb() {
         pitch_integral_nose_down_only: false,
         ..g
     };
-    let step = both_ways.step(&sample(0.0, -0.1), &NONE, &AttitudeMemory::default(), DT_S);
+    let step = both_ways.step(
+        &sample(0.0, -0.1),
+        &STANCE,
+        &NONE,
+        &AttitudeMemory::default(),
+        DT_S,
+    );
     assert!(step.memory.tilt_integral_s[1] < 0.0);
     assert!(step.correction_m[HL] > 0.0, "{:?}", step.correction_m);
+}
+
+/// In the loop, walking the trot on the kinematic rig with the world rolled a little (roll terms
+/// only, no integral, no ramp, so every leg's correction has the same size but for the swing
+/// scale): each tick, a leg is asked for the stance legs' correction or, while it swings, twice
+/// that; the two legs of a diagonal swing together; and every leg does both.
+#[test]
+fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction() {
+    use crate::loop_rig::LoopRig;
+    use stoch_robot::config::RobotConfig;
+    let mut config = RobotConfig::default();
+    let a = &mut config.control.attitude;
+    (a.enabled, a.ramp_s) = (true, 0.0);
+    (a.pitch_gain, a.pitch_rate_gain_s) = (0.0, 0.0);
+    (a.roll_integral_gain_per_s, a.pitch_integral_gain_per_s) = (0.0, 0.0);
+    assert_eq!(a.swing_scale, 2.0, "the default");
+    let mut rig = LoopRig::with_config(config).walking();
+    rig.bus.lock().set_attitude_rad(0.02, 0.0, 0.0);
+    rig.run(40);
+    let mut seen = [[false; 2]; LEG_COUNT];
+    for _ in 0..100 {
+        rig.run(1);
+        let got = rig.last().cpg.attitude_correction_m;
+        let stance_m = got.iter().map(|c| c.abs()).fold(f64::INFINITY, f64::min);
+        assert!(stance_m > 1e-4, "the case tests something: {got:?}");
+        for (leg, c) in got.iter().enumerate() {
+            let swinging = (c.abs() / stance_m - 2.0).abs() < 1e-9;
+            assert!(
+                swinging || (c.abs() / stance_m - 1.0).abs() < 1e-9,
+                "leg {leg}: {got:?}"
+            );
+            seen[leg][usize::from(swinging)] = true;
+        }
+        assert!(
+            close(got[FL], -got[HR]) && close(got[FR], -got[HL]),
+            "{got:?}"
+        );
+    }
+    assert_eq!(seen, [[true; 2]; LEG_COUNT]);
 }

@@ -256,6 +256,11 @@ fn the_attitude_section_is_off_by_default_and_its_errors_name_the_key() {
         message.contains("control.attitude.pitch_integral_gain_per_s") && message.contains("60"),
         "{message}"
     );
+    let message = error_of("[control.attitude]\nswing_scale = 5\n");
+    assert!(
+        message.contains("control.attitude.swing_scale") && message.contains("0 to 4"),
+        "{message}"
+    );
     let message = error_of("[control.attitude]\nkp = 3\n");
     assert!(message.contains("kp"), "{message}");
 }

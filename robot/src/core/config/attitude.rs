@@ -40,6 +40,11 @@ pub struct AttitudeConfig {
     pub pitch_integral_nose_down_only: bool,
     /// The largest leg-length change the feedback may ask for, m.
     pub max_correction_m: f64,
+    /// The proportional and rate terms of a leg in swing are this many times a stance leg's
+    /// (1: the same law on every leg). A swing leg lands with its correction, so this is the
+    /// part of the law that reaches the trunk at touchdown, without the servos' lag behind it
+    /// (SIMULATION.md, section Attitude feedback).
+    pub swing_scale: f64,
 }
 
 impl Default for AttitudeConfig {
@@ -56,6 +61,7 @@ impl Default for AttitudeConfig {
             pitch_integral_gain_per_s: 0.5,
             pitch_integral_nose_down_only: true,
             max_correction_m: 0.03,
+            swing_scale: 2.0,
         }
     }
 }
@@ -71,6 +77,9 @@ const MAX_INTEGRAL_GAIN_PER_S: f64 = 50.0;
 const MAX_RATE_FILTER_S: f64 = 0.25;
 /// A ramp longer than this would leave a short walk without the feedback at all.
 const MAX_RAMP_S: f64 = 10.0;
+/// A swing leg asked for more than this many times a stance leg's correction lands at c_max
+/// from tilts of a degree or two: the law would be all clamp.
+const MAX_SWING_SCALE: f64 = 4.0;
 
 impl AttitudeConfig {
     /// Checks every value; `prefix` is the table this section sits in (e.g. `control.attitude.`).
@@ -123,6 +132,12 @@ impl AttitudeConfig {
             "s",
         )?;
         range(&key("ramp_s"), self.ramp_s, MAX_RAMP_S, "s")?;
+        range(
+            &key("swing_scale"),
+            self.swing_scale,
+            MAX_SWING_SCALE,
+            "(dimensionless)",
+        )?;
         range(&key("max_correction_m"), self.max_correction_m, 0.06, "m")
     }
 }

@@ -99,13 +99,13 @@ pub fn default_trot_slip_scale() -> SlipScaleConfig {
 pub fn default_trot_attitude_slip_scale() -> SlipScaleConfig {
     SlipScaleConfig {
         source: "odometry_diagnosis example, physics plant, default config with \
-                 control.attitude.enabled, 2026-12-24"
+                 control.attitude.enabled and swing_scale 2, 2026-12-24"
             .into(),
         frequency_hz: vec![1.0, 1.5, 2.0, 2.5, 3.0],
-        forward_scale: vec![0.326, 0.486, 0.554, 0.625, 0.547],
-        backward_scale: vec![0.168, 0.481, 0.525, 0.469, 0.350],
+        forward_scale: vec![0.396, 0.574, 0.663, 0.632, 0.528],
+        backward_scale: vec![0.206, 0.455, 0.496, 0.418, 0.421],
         turn: vec![0.0, 0.25, 0.5, 0.75, 0.9, 1.0],
-        turn_scale: vec![1.0, 1.053, 1.103, 1.236, 1.294, 1.372],
+        turn_scale: vec![1.0, 1.017, 1.054, 1.126, 1.152, 1.191],
     }
 }
 

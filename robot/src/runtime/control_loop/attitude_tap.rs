@@ -19,7 +19,10 @@ impl ControlLoop {
         };
         let offsets = self.controller.foot_feedback_offsets();
         let memory = self.controller.attitude_memory();
-        let step = self.attitude.step(&sample, &offsets, &memory, dt_s);
+        let stance = self.stance();
+        let step = self
+            .attitude
+            .step(&sample, &stance, &offsets, &memory, dt_s);
         self.controller.set_foot_feedback(step.delta);
         self.controller.set_attitude_memory(step.memory);
         self.attitude_correction_m = step.correction_m;

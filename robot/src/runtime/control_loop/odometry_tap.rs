@@ -60,7 +60,7 @@ impl ControlLoop {
 
     /// Which legs carry the trunk: none while limp, every one while a pose is held (stand, sit,
     /// the ramps between), and while walking those whose phase is in their path's back sweep.
-    fn stance(&self) -> [bool; LEG_COUNT] {
+    pub(super) fn stance(&self) -> [bool; LEG_COUNT] {
         if self.last_commanded.is_none() {
             return [false; LEG_COUNT];
         }
