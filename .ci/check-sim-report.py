@@ -12,7 +12,7 @@ SERVO_LIMIT_DEG_S = 461.0
 # The plant's joint speed over a tick (what an encoder read once a tick sees) stays within the
 # servo's no-load speed in every run without the attitude feedback (issue 10): measured at most
 # 456 deg/s with the lead limit; 486 deg/s in 8 of the 103 flat runs without it. With the
-# feedback on, the terrain runs still reach 469 to 499 deg/s, so those are not barred
+# feedback on, the terrain runs still reach 472 to 500 deg/s, so those are not barred
 # (SIMULATION.md, section Joint speeds).
 # The paper's 0.6 m/s within 25 % (issue 10); measured 0.53 m/s at 2.5 Hz.
 TROT_TOP_SPEED_M_S = 0.45
@@ -105,11 +105,12 @@ def check_velocity(runs, check):
 
 
 # The odometry walk (SIMULATION.md, section Odometry): the issue's targets, a position drift
-# under 5 % of the distance and a yaw drift under 5 deg/min, are the bars (measured 1.2 % and
-# 0.4 deg/min with the lead limit; 1.7 % and 0.6 deg/min before it). The same walk with the
-# attitude feedback on, corrected by the feedback's own slip tables, is held to the same bars
-# (measured 3.5 % and 0.65 deg/min; before the lead limit, with the earlier gains, 1.6 % and
-# 0.9 deg/min, and 4.7 % with the open-loop table).
+# under 5 % of the distance and a yaw drift under 5 deg/min, are the bars (measured 1.3 % and
+# 0.43 deg/min with the lead limit, distances in 5 cm chords; 1.7 % and 0.6 deg/min before it). The
+# same walk with the attitude feedback on, corrected by the feedback's own slip tables, is held to
+# the same bars (measured 2.1 % and 1.34 deg/min with the swing scale; before the lead limit, with
+# the earlier gains, 1.6 % and 0.9 deg/min, and 4.7 % with the open-loop table). The odometry's
+# own distance is held within 5 % of the truth's.
 ODOMETRY_DISTANCE_ERROR_PERCENT = 5.0
 ODOMETRY_DRIFT_PERCENT = 5.0
 ODOMETRY_YAW_DRIFT_DEG_PER_MIN = 5.0

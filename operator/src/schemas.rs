@@ -189,7 +189,7 @@ pub fn json_schema(schema: Schema) -> Option<Value> {
                         xy("velocity over the ground, heading frame, m/s; forward, left"),
                     ),
                     ("yaw_rate_rad_s", num("heading rate, rad/s")),
-                    ("distance_m", num("path length since start, m")),
+                    ("distance_m", num("path length since start, in 5 cm chords, m")),
                     ("stance", leg_flags("legs that made the velocity")),
                 ],
             )

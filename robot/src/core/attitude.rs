@@ -31,7 +31,9 @@
 //! following the legs, tilt_{n+1} = slope − k_p tilt_n, which oscillates for k_p ≥ 1. The
 //! slope's steady tilt is left to the integral (its state, `AttitudeMemory`, lives in the
 //! controller's state so the flight recorder's keyframes carry it and replay stays exact; the
-//! integral is held within the bound, so it cannot wind up past c_max). An invalid or
+//! integral is held where its term alone asks c_max of a leg in stance, so it cannot wind up
+//! past that; a leg in swing, asked for `swing_scale` times as much, can sit at c_max on the
+//! integral alone once it is past 1/`swing_scale` of its bound). An invalid or
 //! non-finite IMU reading asks for no correction and holds the integral. Reach, joint box and
 //! servo speed are applied after the filter, so they keep the last word.
 //!
@@ -49,7 +51,9 @@
 //! rocks on. Only the other pair, landing, can take that out, and it does so at touchdown, the
 //! moment it takes the load, without waiting a tick and the servos' lag for the trunk to answer.
 //! So its correction is worth more than the stance pair's. Which legs are in stance comes from
-//! the caller (the gait's stance windows while walking; every leg while a pose is held).
+//! the caller (the loop's attitude tap: the gait's stance windows at the phases last commanded
+//! while walking, so a landing leg keeps its swing correction through the tick that sets it
+//! down; every leg in every other mode).
 
 use super::config::AttitudeConfig;
 use super::geometry::{FootPosition, LEG_COUNT};
@@ -199,9 +203,10 @@ impl AttitudeGains {
     }
 
     /// The memory after `dt_s` more of this sample: the rates one filter step on, and the
-    /// integral, each axis held where its term alone would ask for more than c_max at the
-    /// farthest hip (no wind-up), and the pitch integral at or above zero when it levels a
-    /// nose-down trunk only.
+    /// integral, each axis held where its term alone would ask for more than c_max of a leg in
+    /// stance at the farthest hip (no wind-up; a leg in swing asks `swing_scale` times that and
+    /// is clamped), and the pitch integral at or above zero when it levels a nose-down trunk
+    /// only.
     fn integrate(&self, s: &AttitudeSample, memory: &AttitudeMemory, dt_s: f64) -> AttitudeMemory {
         let sines = [libm::sin(s.roll_rad), libm::sin(s.pitch_rad)];
         let arms = [0.5 * self.hip_spacing_m[1], 0.5 * self.hip_spacing_m[0]];

@@ -184,25 +184,36 @@ pub struct OdometryState {
 /// estimate's sway within a stride, short enough that a turn of 0.3 m radius reads 0.1 % short.
 pub const DISTANCE_CHORD_M: f64 = 0.05;
 
-/// The path's length in whole chords and where the chord under way started.
+/// The path's length in whole chords, where the chord under way started, and the length last
+/// reported, which never falls.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PathLength {
     pub whole_chords_m: f64,
     pub chord_start_m: [f64; 2],
+    pub reported_m: f64,
 }
 
 impl PathLength {
-    /// The length with the path now at `position_m`: the chord under way ends there, and once
-    /// it is [`DISTANCE_CHORD_M`] long it counts and the next one starts.
+    /// The length with the path now at `position_m`: the whole chords and the chord under way,
+    /// which ends there and, once it is [`DISTANCE_CHORD_M`] long, counts whole and the next one
+    /// starts. The chord under way shortens when the path surges back; the length reported
+    /// holds then, so it never falls, and it never passes the whole chords' sum, because a
+    /// chord counts the first time it reaches its length. A non-finite position is skipped.
     pub fn advance(&mut self, position_m: [f64; 2]) -> f64 {
         let [x, y] = self.chord_start_m;
         let chord_m = libm::hypot(position_m[0] - x, position_m[1] - y);
-        if chord_m >= DISTANCE_CHORD_M {
+        if !chord_m.is_finite() {
+            return self.reported_m;
+        }
+        let length_m = if chord_m >= DISTANCE_CHORD_M {
             self.whole_chords_m += chord_m;
             self.chord_start_m = position_m;
-            return self.whole_chords_m;
-        }
-        self.whole_chords_m + chord_m
+            self.whole_chords_m
+        } else {
+            self.whole_chords_m + chord_m
+        };
+        self.reported_m = self.reported_m.max(length_m);
+        self.reported_m
     }
 }
 

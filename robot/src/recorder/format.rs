@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! bytes 0..8    "STOCHREC"
-//!       8..10   format version, u16 little-endian (2)
+//!       8..10   format version, u16 little-endian (FORMAT_VERSION)
 //!       10..14  body length n, u32 little-endian
 //!       14..14+n body: postcard of Recording (header, keyframe, frames)
 //!       then    CRC-32 (IEEE) of every byte before it, u32 little-endian
@@ -21,8 +21,7 @@ pub const MAGIC: &[u8; 8] = b"STOCHREC";
 /// configuration the rate filter and the ramp.
 /// 4: the controller's state carries the turn law in force, the velocity drive's its walking
 /// time, and a velocity map its forward-scale column and turn law.
-/// 5: the attitude feedback's configuration carries its swing scale, and the odometry's state
-/// the path length's chord.
+/// 5: the odometry's state carries the path length's chord under way.
 pub const FORMAT_VERSION: u16 = 5;
 /// The file name extension.
 pub const EXTENSION: &str = "stochrec";

@@ -31,7 +31,7 @@ pub struct OdometryWalk {
     pub label: &'static str,
     /// Measured time, s.
     pub duration_s: f64,
-    /// Path length of the trunk, ground truth, m.
+    /// Path length of the trunk, ground truth, in the odometry's 5 cm chords, m.
     pub distance_m: f64,
     /// The odometry's own distance, m.
     pub estimated_distance_m: f64,

@@ -608,25 +608,31 @@ fn the_nose_down_only_pitch_integral_levels_a_descent_and_never_a_climb() {
 
 /// In the loop, walking the trot on the kinematic rig with the world rolled a little (roll terms
 /// only, no integral, no ramp, so every leg's correction has the same size but for the swing
-/// scale): each tick, a leg is asked for the stance legs' correction or, while it swings, twice
-/// that; the two legs of a diagonal swing together; and every leg does both.
+/// scale): each tick, a leg is asked for twice the stance legs' correction exactly when the
+/// gait's stance windows, at the phases the tick before commanded, have it in swing; the two
+/// legs of a diagonal swing together; and every leg does both.
 #[test]
 fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction() {
     use crate::loop_rig::LoopRig;
     use stoch_robot::config::RobotConfig;
+    use stoch_robot::core::odometry::StanceWindows;
     let mut config = RobotConfig::default();
     let a = &mut config.control.attitude;
     (a.enabled, a.ramp_s) = (true, 0.0);
     (a.pitch_gain, a.pitch_rate_gain_s) = (0.0, 0.0);
     (a.roll_integral_gain_per_s, a.pitch_integral_gain_per_s) = (0.0, 0.0);
     assert_eq!(a.swing_scale, 2.0, "the default");
+    let controller = Controller::new(&config.control).expect("valid");
+    let windows = StanceWindows::new(&controller.params().gaits);
     let mut rig = LoopRig::with_config(config).walking();
     rig.bus.lock().set_attitude_rad(0.02, 0.0, 0.0);
     rig.run(40);
     let mut seen = [[false; 2]; LEG_COUNT];
     for _ in 0..100 {
+        let before = rig.last().cpg;
         rig.run(1);
         let got = rig.last().cpg.attitude_correction_m;
+        let stance = windows.stance(before.gait, before.phase_rad);
         let stance_m = got.iter().map(|c| c.abs()).fold(f64::INFINITY, f64::min);
         assert!(stance_m > 1e-4, "the case tests something: {got:?}");
         for (leg, c) in got.iter().enumerate() {
@@ -635,6 +641,7 @@ fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction(
                 swinging || (c.abs() / stance_m - 1.0).abs() < 1e-9,
                 "leg {leg}: {got:?}"
             );
+            assert_eq!(swinging, !stance[leg], "leg {leg}: {got:?} at {before:?}");
             seen[leg][usize::from(swinging)] = true;
         }
         assert!(

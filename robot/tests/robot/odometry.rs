@@ -524,6 +524,21 @@ fn the_distance_counts_chords_so_the_sway_within_a_stride_does_not_add_to_it() {
         straight_m = straight.advance([0.3 * t, 0.0]);
     }
     assert!(ticks_m > 6.8, "the case tests something: {ticks_m} m");
+    // It never falls, though the chord under way shortens in every surge back.
+    let mut path = PathLength::default();
+    let mut last_m = 0.0;
+    for tick in 1..=200 {
+        let now_m = path.advance(at(tick as f64 * DT_S));
+        assert!(now_m >= last_m, "tick {tick}: {now_m} after {last_m}");
+        last_m = now_m;
+    }
+    // A non-finite position is skipped, and the chords go on from where they were.
+    let before_m = path.advance([f64::NAN, 0.0]);
+    assert_eq!(
+        (before_m, path.advance([f64::INFINITY, 1.0])),
+        (last_m, last_m)
+    );
+    assert!(path.advance(at(200.0 * DT_S + 1.0)) > last_m);
     assert!((sway_m / 6.0 - 1.0).abs() < 0.01, "{sway_m} m");
     assert!((straight_m - 6.0).abs() < 1e-9, "{straight_m} m");
 }

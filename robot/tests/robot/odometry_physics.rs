@@ -5,12 +5,13 @@
 use stoch_protocol::angle::wrap_to_pi;
 use stoch_protocol::{Gait, Setpoints};
 use stoch_robot::config::RobotConfig;
+use stoch_robot::core::odometry::PathLength;
 use stoch_robot::sim_report::{SimRun, TickSample};
 
 /// The estimate's error over a stretch of walking, in the truth's frame at its start.
 #[derive(Debug)]
 struct Drift {
-    /// Path length of the trunk (ground truth), m.
+    /// Path length of the trunk (ground truth) in the odometry's 5 cm chords, m.
     distance_m: f64,
     /// |truth displacement − estimated displacement|, m.
     position_error_m: f64,
@@ -39,13 +40,13 @@ impl Drift {
         };
         let truth_yaw_rad = unwrap(|s| s.truth.yaw_rad);
         let odo_yaw_rad = unwrap(|s| s.record.odometry.yaw_rad);
-        let distance_m: f64 = samples
-            .windows(2)
-            .map(|w| {
-                let (a, b) = (w[0].truth.position_m, w[1].truth.position_m);
-                (b[0] - a[0]).hypot(b[1] - a[1])
-            })
-            .sum();
+        // In chords, as the odometry counts its own: the trunk's sway is not distance.
+        let xy = |s: &TickSample| [s.truth.position_m[0], s.truth.position_m[1]];
+        let mut path = PathLength {
+            chord_start_m: xy(&first),
+            ..PathLength::default()
+        };
+        let distance_m = samples.iter().fold(0.0, |_, s| path.advance(xy(s)));
         // Both displacements in the truth's frame at the start of the stretch.
         let truth = [
             last.truth.position_m[0] - first.truth.position_m[0],

@@ -40,10 +40,10 @@ pub struct AttitudeConfig {
     pub pitch_integral_nose_down_only: bool,
     /// The largest leg-length change the feedback may ask for, m.
     pub max_correction_m: f64,
-    /// The proportional and rate terms of a leg in swing are this many times a stance leg's
-    /// (1: the same law on every leg). A swing leg lands with its correction, so this is the
-    /// part of the law that reaches the trunk at touchdown, without the servos' lag behind it
-    /// (SIMULATION.md, section Attitude feedback).
+    /// A leg in swing is asked for this many times the correction (all three terms, before the
+    /// clamp to c_max; 1: the same law on every leg). A swing leg lands with its correction, so
+    /// this is the part of the law that reaches the trunk at touchdown, without the servos' lag
+    /// behind it (SIMULATION.md, section Attitude feedback).
     pub swing_scale: f64,
 }
 
@@ -77,8 +77,8 @@ const MAX_INTEGRAL_GAIN_PER_S: f64 = 50.0;
 const MAX_RATE_FILTER_S: f64 = 0.25;
 /// A ramp longer than this would leave a short walk without the feedback at all.
 const MAX_RAMP_S: f64 = 10.0;
-/// A swing leg asked for more than this many times a stance leg's correction lands at c_max
-/// from tilts of a degree or two: the law would be all clamp.
+/// Past this a swing leg reaches c_max at 7° of roll with the default gains (3.6° at the largest
+/// k_p): on any slope the landing legs would be all clamp.
 const MAX_SWING_SCALE: f64 = 4.0;
 
 impl AttitudeConfig {

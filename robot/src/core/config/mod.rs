@@ -170,8 +170,9 @@ impl ControlConfig {
     /// A valid combination that will not do what a user expects, said at start-up: the attitude
     /// feedback on, with a gait whose odometry slip table was measured with it off
     /// (`odometry.slip_scale` but no `odometry.attitude_slip_scale`). The feedback changes how
-    /// the feet meet the ground: on the physics plant the trot's odometry read 18 % fast with the
-    /// open-loop table, so velocity drive walked slower than asked.
+    /// the feet meet the ground: on the physics plant the trot's odometry read up to 44 % fast
+    /// with the open-loop table (2.5 Hz; 19 % at 1.5 Hz), so velocity drive walked slower than
+    /// asked.
     pub fn advisory(&self, prefix: &str) -> Option<String> {
         if !self.attitude.enabled {
             return None;
@@ -185,7 +186,7 @@ impl ControlConfig {
             "{prefix}attitude.enabled is on, and the odometry's slip tables for {} were measured \
              with it off ({prefix}odometry.slip_scale, with no \
              {prefix}odometry.attitude_slip_scale for them): with the feedback the feet slip \
-             differently and the odometry can read the speed about 18 % high (cmd/velocity then \
+             differently and the odometry can read the speed up to 44 % high (cmd/velocity then \
              walks slower than asked); measure {prefix}odometry.attitude_slip_scale for this \
              robot",
             names.join(", ")

@@ -4,6 +4,8 @@
 
 use super::ControlLoop;
 use crate::core::attitude::AttitudeSample;
+use crate::core::LEG_COUNT;
+use stoch_protocol::status::RobotMode;
 
 impl ControlLoop {
     /// Sets Δ from this tick's IMU reading, before the controller steps. Disabled, or with an
@@ -19,12 +21,24 @@ impl ControlLoop {
         };
         let offsets = self.controller.foot_feedback_offsets();
         let memory = self.controller.attitude_memory();
-        let stance = self.stance();
+        let stance = self.attitude_stance();
         let step = self
             .attitude
             .step(&sample, &stance, &offsets, &memory, dt_s);
         self.controller.set_foot_feedback(step.delta);
         self.controller.set_attitude_memory(step.memory);
         self.attitude_correction_m = step.correction_m;
+    }
+
+    /// The legs the law treats as in stance (the swing scale acts on the others): walking, the
+    /// stance windows at the phases the controller last commanded, so the pair that this tick's
+    /// step sets down still lands with its swing correction and takes the stance one a tick
+    /// later; in every other mode, limp included, all four, so the law is the same on every leg.
+    fn attitude_stance(&self) -> [bool; LEG_COUNT] {
+        if self.modes.mode() == RobotMode::Walk {
+            self.stance()
+        } else {
+            [true; LEG_COUNT]
+        }
     }
 }
