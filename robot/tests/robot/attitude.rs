@@ -651,3 +651,38 @@ fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction(
     }
     assert_eq!(seen, [[true; 2]; LEG_COUNT]);
 }
+
+/// On the physics plant through the real loop, trotting over the rough heightfield as the gait
+/// report's terrain matrix does (trot at 2 Hz, 3 s of settling, 20 s measured): with the swing
+/// scale the feedback at least halves open loop's roll and pitch RMS, and without it (scale 1,
+/// the law before) it does not.
+#[test]
+fn on_rough_ground_the_swing_scale_is_what_halves_roll_and_pitch() {
+    use stoch_hardware::config::TerrainKind;
+    use stoch_robot::config::RobotConfig;
+    use stoch_robot::sim_report::SimRun;
+    let rms_deg = |feedback: bool, swing_scale: f64| {
+        let mut config = RobotConfig::default();
+        assert_eq!(config.setpoints.frequency_hz, 2.0, "the matrix's trot");
+        config.hardware.sim.physics.terrain.kind = TerrainKind::Rough;
+        config.control.attitude.enabled = feedback;
+        config.control.attitude.swing_scale = swing_scale;
+        let mut sim = SimRun::new(&config).expect("the physics robot starts");
+        assert!(sim.start_walking(), "walk mode reached");
+        assert!(sim.run_for(3.0, |_| {}));
+        let (mut sum, mut n) = ([0.0; 2], 0);
+        assert!(sim.run_for(20.0, |s| {
+            sum[0] += s.truth.roll_rad.powi(2);
+            sum[1] += s.truth.pitch_rad.powi(2);
+            n += 1;
+        }));
+        sum.map(|v| (v / n as f64).sqrt().to_degrees())
+    };
+    let open = rms_deg(false, 2.0);
+    let ratios = |r: [f64; 2]| [r[0] / open[0], r[1] / open[1]];
+    let without = ratios(rms_deg(true, 1.0));
+    let with = ratios(rms_deg(true, 2.0));
+    eprintln!("roll, pitch RMS over open loop's: swing scale 1 {without:.2?}, 2 {with:.2?}");
+    assert!(with[0] <= 0.5 && with[1] <= 0.5, "{with:?}");
+    assert!(without[0] > 0.5 && without[1] > 0.5, "{without:?}");
+}
