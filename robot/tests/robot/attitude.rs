@@ -3,7 +3,7 @@
 
 use crate::common::DT_S;
 use stoch_protocol::Setpoints;
-use stoch_robot::core::attitude::{AttitudeGains, AttitudeMemory, AttitudeSample};
+use stoch_robot::core::attitude::{AttitudeGains, AttitudeMemory, AttitudeSample, AttitudeStep};
 use stoch_robot::core::{ControlConfig, Controller, FootPosition, LEG_COUNT};
 
 const FL: usize = 0;
@@ -44,6 +44,11 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-12
 }
 
+/// One tick of `g` from rest: no filter offset and no memory yet.
+fn from_rest(g: &AttitudeGains, s: &AttitudeSample, stance: &[bool; LEG_COUNT]) -> AttitudeStep {
+    g.step(s, stance, &NONE, &AttitudeMemory::default(), DT_S)
+}
+
 /// The filter's weight of Δ over one 20 ms tick and its decay (a_X = 10/s).
 fn decay_and_weight() -> (f64, f64) {
     let decay = (-10.0f64 * DT_S).exp();
@@ -52,13 +57,7 @@ fn decay_and_weight() -> (f64, f64) {
 
 #[test]
 fn level_and_still_asks_for_nothing() {
-    let step = gains().step(
-        &sample(0.0, 0.0),
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&gains(), &sample(0.0, 0.0), &STANCE);
     assert_eq!(step.delta, NONE);
     assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
@@ -66,13 +65,7 @@ fn level_and_still_asks_for_nothing() {
 #[test]
 fn left_side_up_shortens_the_left_legs_and_extends_the_right_ones_by_the_derived_amount() {
     let roll_rad = 2f64.to_radians();
-    let step = gains().step(
-        &sample(roll_rad, 0.0),
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&gains(), &sample(roll_rad, 0.0), &STANCE);
     // drop = ∓(W/2) sin(roll); correction = k_p drop: the right hips are low, so they extend.
     let expected = 0.5 * 0.12 * roll_rad.sin();
     let [fl, fr, hl, hr] = step.correction_m;
@@ -88,13 +81,7 @@ fn left_side_up_shortens_the_left_legs_and_extends_the_right_ones_by_the_derived
 
 #[test]
 fn nose_down_extends_the_front_legs_and_shortens_the_hind_ones() {
-    let step = gains().step(
-        &sample(0.0, 0.03),
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&gains(), &sample(0.0, 0.03), &STANCE);
     let expected = 0.4 * 0.125 * 0.03f64.sin();
     let [fl, fr, hl, hr] = step.correction_m;
     assert!(close(fl, expected) && close(fr, expected), "{step:?}");
@@ -117,13 +104,7 @@ fn delta_accounts_for_the_offset_the_filter_already_has() {
 
 #[test]
 fn a_large_tilt_is_bounded_by_the_maximum_correction() {
-    let step = gains().step(
-        &sample(-0.5, 0.4),
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&gains(), &sample(-0.5, 0.4), &STANCE);
     for c in step.correction_m {
         assert!(c.abs() <= 0.03, "{step:?}");
     }
@@ -137,14 +118,8 @@ const TROT_STANCE: [bool; LEG_COUNT] = [true, false, false, true];
 #[test]
 fn a_swing_leg_is_asked_for_swing_scale_times_the_correction_and_the_bound_still_holds() {
     let tilted = sample(2f64.to_radians(), -1f64.to_radians());
-    let all = gains().step(&tilted, &STANCE, &NONE, &AttitudeMemory::default(), DT_S);
-    let trot = gains().step(
-        &tilted,
-        &TROT_STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let all = from_rest(&gains(), &tilted, &STANCE);
+    let trot = from_rest(&gains(), &tilted, &TROT_STANCE);
     for leg in [FL, HR] {
         assert!(
             close(trot.correction_m[leg], all.correction_m[leg]),
@@ -174,13 +149,7 @@ fn a_swing_leg_is_asked_for_swing_scale_times_the_correction_and_the_bound_still
         rate_gain_s: [0.0, 0.0],
         ..gains()
     };
-    let roll = tight.step(
-        &sample(0.8f64.to_radians(), 0.0),
-        &TROT_STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let roll = from_rest(&tight, &sample(0.8f64.to_radians(), 0.0), &TROT_STANCE);
     let c = 0.5 * 0.12 * 0.8f64.to_radians().sin();
     // Left side up: the left legs shorten, the right ones extend.
     let expected = [-c, 0.001, -0.001, c];
@@ -204,9 +173,7 @@ fn a_diagonal_pairs_corrections_are_equal_and_opposite() {
             pitch_rate_rad_s: pitch_rate,
             ..sample(f64::to_radians(roll_deg), f64::to_radians(pitch_deg))
         };
-        let [fl, fr, hl, hr] = gains()
-            .step(&s, &STANCE, &NONE, &AttitudeMemory::default(), DT_S)
-            .correction_m;
+        let [fl, fr, hl, hr] = from_rest(&gains(), &s, &STANCE).correction_m;
         assert!(close(fl, -hr) && close(fr, -hl), "{:?}", [fl, fr, hl, hr]);
     }
 }
@@ -218,13 +185,7 @@ fn the_rate_term_damps_the_motion_it_sees() {
         valid: true,
         ..AttitudeSample::default()
     };
-    let step = gains().step(
-        &rolling_left_up,
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&gains(), &rolling_left_up, &STANCE);
     // The left hips rise at (W/2)·0.5 m/s: they shorten by k_d times that.
     let expected = 0.05 * 0.12 * 0.5;
     let [fl, fr, hl, hr] = step.correction_m;
@@ -240,7 +201,7 @@ fn the_rate_term_damps_the_motion_it_sees() {
         rate_gain_s: [0.05, 0.0],
         ..gains()
     };
-    let step = roll_only.step(&pitching, &STANCE, &NONE, &AttitudeMemory::default(), DT_S);
+    let step = from_rest(&roll_only, &pitching, &STANCE);
     assert_eq!(step.correction_m, [0.0; LEG_COUNT]);
 }
 
@@ -595,13 +556,7 @@ fn the_nose_down_only_pitch_integral_levels_a_descent_and_never_a_climb() {
         pitch_integral_nose_down_only: false,
         ..g
     };
-    let step = both_ways.step(
-        &sample(0.0, -0.1),
-        &STANCE,
-        &NONE,
-        &AttitudeMemory::default(),
-        DT_S,
-    );
+    let step = from_rest(&both_ways, &sample(0.0, -0.1), &STANCE);
     assert!(step.memory.tilt_integral_s[1] < 0.0);
     assert!(step.correction_m[HL] > 0.0, "{:?}", step.correction_m);
 }
