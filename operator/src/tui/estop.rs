@@ -67,8 +67,7 @@ impl EstopWatch {
         if now.saturating_sub(self.last_sent) < RETRY_EVERY {
             return false;
         }
-        self.last_sent = now;
-        self.sends += 1;
+        self.asked_again(now);
         true
     }
 

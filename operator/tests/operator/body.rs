@@ -9,15 +9,11 @@ use stoch_operator::tui::body_panel::{body_lines, decimate, TrackView, MIN_SPAN_
 use stoch_operator::tui::{App, AppEvent};
 use stoch_protocol::{BodyFrame, Message};
 
-use super::fixture::{body_frame, message};
+use super::fixture::{body_frame, message, presence};
 
 fn driving() -> App {
     let mut app = App::new("laptop", Some("dog1".to_string()));
-    let _ = app.apply(AppEvent::Presence {
-        robot: "dog1".into(),
-        alive: true,
-        at: Duration::ZERO,
-    });
+    let _ = app.apply(presence("dog1", true, 0.0));
     app
 }
 
@@ -57,11 +53,7 @@ fn body_frames_of_another_robot_are_ignored_and_switching_robot_clears_them() {
     assert!(!app.body.present());
     app.apply(message("dog1", Message::Body(body_frame(2, 0.2)), 0.2));
     assert!(app.body.present());
-    let _ = app.apply(AppEvent::Presence {
-        robot: "dog2".into(),
-        alive: true,
-        at: Duration::from_millis(300),
-    });
+    let _ = app.apply(presence("dog2", true, 0.3));
     let _ = app.apply(AppEvent::Key(super::keys::key(
         ratatui::crossterm::event::KeyCode::Char('o'),
     )));

@@ -155,11 +155,7 @@ pub fn dashboard_app() -> App {
     let mut feed = |e: AppEvent| {
         let _ = app.apply(e);
     };
-    feed(AppEvent::Presence {
-        robot: robot.to_string(),
-        alive: true,
-        at: at(0.05),
-    });
+    feed(presence(robot, true, 0.05));
     feed(message(robot, Message::Status(status(0)), 0.1));
     feed(message(
         robot,

@@ -11,7 +11,7 @@ use stoch_operator::tui::outbox::{Lane, Outgoing, PUBLISH_DEADLINE, QUEUE_CAPACI
 use stoch_operator::tui::{App, AppEvent};
 use stoch_protocol::{Command, Gait, Heartbeat, Message, Mode};
 
-use super::fixture::{last_log, message, status};
+use super::fixture::{last_log, message, presence, status};
 use super::keys::key;
 
 fn at(t: f64) -> Duration {
@@ -209,11 +209,7 @@ fn a_stalled_publish_stops_the_heartbeats() {
 fn switching_robots_drops_what_was_queued_for_the_old_one() {
     let mut app = App::new("laptop", Some("dog1".to_string()));
     for (robot, t) in [("dog1", 0.1), ("dog2", 0.2)] {
-        app.apply(AppEvent::Presence {
-            robot: robot.to_string(),
-            alive: true,
-            at: at(t),
-        });
+        app.apply(presence(robot, true, t));
     }
     press(&mut app, KeyCode::Up, 0.3);
     press(&mut app, KeyCode::Char('o'), 0.3);

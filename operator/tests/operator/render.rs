@@ -8,7 +8,7 @@ use ratatui::Terminal;
 use stoch_operator::tui::plots::{footfalls, stick};
 use stoch_operator::tui::{render, App};
 
-use super::fixture::{dashboard_app, dashboard_app_with_body};
+use super::fixture::{dashboard_app, dashboard_app_with_body, presence};
 
 /// The buffer as text, one line per row, trailing spaces cut.
 fn text(buffer: &Buffer) -> String {
@@ -85,11 +85,7 @@ fn robot_selector() {
 fn with_several_robots_and_none_chosen_the_list_is_open_and_the_header_asks() {
     let mut app = App::new("laptop", None);
     for (robot, t) in [("dog1", 0.1), ("dog2", 0.2)] {
-        let _ = app.apply(stoch_operator::tui::AppEvent::Presence {
-            robot: robot.into(),
-            alive: true,
-            at: std::time::Duration::from_secs_f64(t),
-        });
+        let _ = app.apply(presence(robot, true, t));
     }
     let screen = draw(&app, 120, 40);
     assert!(

@@ -22,9 +22,10 @@ fn robot(neutral_on_a_count: bool, offsets_cycles: [f64; 4]) -> RobotConfig {
         config.control.pwm.oscillator_hz,
         config.control.pwm.frequency_hz,
     );
-    let neutral_us = match neutral_on_a_count {
-        true => f64::from(pwm.counts(NOMINAL_US)) / pwm.counts_per_us,
-        false => NOMINAL_US,
+    let neutral_us = if neutral_on_a_count {
+        f64::from(pwm.counts(NOMINAL_US)) / pwm.counts_per_us
+    } else {
+        NOMINAL_US
     };
     for servo in config.control.servos.in_channel_order_mut() {
         servo.neutral_us = neutral_us;

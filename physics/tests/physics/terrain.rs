@@ -24,7 +24,7 @@ fn plant_on(terrain: TerrainConfig) -> PhysicsPlant {
 /// Stands the robot of `config` up and lets it settle `settle_s`; returns the samples after
 /// the first second.
 fn stand_on(config: &RobotConfig, settle_s: f64) -> Vec<TickSample> {
-    let mut sim = SimRun::new(config).expect("the physics robot starts");
+    let mut sim = run_on(config);
     sim.mode(Mode::Stand);
     assert!(sim.run_for(1.0, |_| {}));
     assert_eq!(sim.robot_mode(), RobotMode::Stand);
