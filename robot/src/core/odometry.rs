@@ -194,6 +194,24 @@ pub struct PathLength {
 }
 
 impl PathLength {
+    /// A path that starts at `position_m`.
+    pub fn starting_at(position_m: [f64; 2]) -> Self {
+        PathLength {
+            chord_start_m: position_m,
+            ..PathLength::default()
+        }
+    }
+
+    /// The length of the path through `points`, from the first, in chords.
+    pub fn length_of(points: impl IntoIterator<Item = [f64; 2]>) -> f64 {
+        let mut points = points.into_iter();
+        let Some(first) = points.next() else {
+            return 0.0;
+        };
+        let mut path = PathLength::starting_at(first);
+        points.fold(0.0, |_, p| path.advance(p))
+    }
+
     /// The length with the path now at `position_m`: the whole chords and the chord under way,
     /// which ends there and, once it is [`DISTANCE_CHORD_M`] long, counts whole and the next one
     /// starts. The chord under way shortens when the path surges back; the length reported

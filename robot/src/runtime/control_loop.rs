@@ -170,8 +170,9 @@ impl ControlLoop {
 
         let report = self.hardware.read_sensors(timing.dt_s, &mut self.readings);
         self.faults.on_read(&report, &mut |e| events.push(e));
-        self.update_odometry(timing.dt_s);
-        self.update_attitude(timing.dt_s);
+        let stance = self.stance();
+        self.update_odometry(timing.dt_s, stance);
+        self.update_attitude(timing.dt_s, stance);
 
         let desired = self.channels.mailbox.latest();
         let (setpoints, velocity) = self.drive_setpoints(&desired, timing.dt_s);

@@ -58,6 +58,16 @@ pub struct OdometryWalk {
 pub const LABEL: &str = "odometry walk";
 pub const FEEDBACK_LABEL: &str = "odometry walk with attitude feedback";
 
+/// How far the trunk went (ground truth), measured as the odometry measures its own: in chords,
+/// so the trunk's sway within a stride is not distance walked.
+pub fn truth_distance_m(samples: &[TickSample]) -> f64 {
+    PathLength::length_of(
+        samples
+            .iter()
+            .map(|s| [s.truth.position_m[0], s.truth.position_m[1]]),
+    )
+}
+
 /// Whether a report runs the walk labelled `label`: the full report, or `--only` with text the
 /// label contains.
 pub fn wanted(quick: bool, only: Option<&str>, label: &str) -> bool {
@@ -113,16 +123,7 @@ pub fn measure(samples: &[TickSample]) -> OdometryWalk {
     };
     let truth_yaw_rad = unwrap(|s| s.truth.yaw_rad);
     let odo_yaw_rad = unwrap(|s| s.record.odometry.yaw_rad);
-    let xy = |p: [f64; 3]| [p[0], p[1]];
-    // Measured as the odometry measures its own: in chords, so the trunk's sway within a
-    // stride is not distance walked.
-    let mut path = PathLength {
-        chord_start_m: xy(first.truth.position_m),
-        ..PathLength::default()
-    };
-    let distance_m = samples
-        .iter()
-        .fold(0.0, |_, s| path.advance(xy(s.truth.position_m)));
+    let distance_m = truth_distance_m(samples);
     let o0 = first.record.odometry;
     let (sin, cos) = wrap_to_pi(first.truth.yaw_rad - o0.yaw_rad).sin_cos();
     let error_m = |s: &TickSample| {

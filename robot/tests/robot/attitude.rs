@@ -577,9 +577,8 @@ fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction(
     (a.pitch_gain, a.pitch_rate_gain_s) = (0.0, 0.0);
     (a.roll_integral_gain_per_s, a.pitch_integral_gain_per_s) = (0.0, 0.0);
     assert_eq!(a.swing_scale, 2.0, "the default");
-    let controller = Controller::new(&config.control).expect("valid");
-    let windows = StanceWindows::new(&controller.params().gaits);
     let mut rig = LoopRig::with_config(config).walking();
+    let windows = StanceWindows::new(&rig.control.params().gaits);
     rig.bus.lock().set_attitude_rad(0.02, 0.0, 0.0);
     rig.run(40);
     let mut seen = [[false; 2]; LEG_COUNT];
@@ -613,25 +612,20 @@ fn in_the_loop_a_swinging_leg_is_asked_for_the_swing_scale_times_the_correction(
 /// the law before) it does not.
 #[test]
 fn on_rough_ground_the_swing_scale_is_what_halves_roll_and_pitch() {
-    use stoch_hardware::config::TerrainKind;
     use stoch_robot::config::RobotConfig;
-    use stoch_robot::sim_report::SimRun;
+    use stoch_robot::sim_report::runs::{execute, RunKind, RunSpec};
+    use stoch_robot::sim_report::terrain_runs::TerrainCase;
+    // The terrain matrix's own run of the rough case.
     let rms_deg = |feedback: bool, swing_scale: f64| {
         let mut config = RobotConfig::default();
-        assert_eq!(config.setpoints.frequency_hz, 2.0, "the matrix's trot");
-        config.hardware.sim.physics.terrain.kind = TerrainKind::Rough;
-        config.control.attitude.enabled = feedback;
         config.control.attitude.swing_scale = swing_scale;
-        let mut sim = SimRun::new(&config).expect("the physics robot starts");
-        assert!(sim.start_walking(), "walk mode reached");
-        assert!(sim.run_for(3.0, |_| {}));
-        let (mut sum, mut n) = ([0.0; 2], 0);
-        assert!(sim.run_for(20.0, |s| {
-            sum[0] += s.truth.roll_rad.powi(2);
-            sum[1] += s.truth.pitch_rad.powi(2);
-            n += 1;
-        }));
-        sum.map(|v| (v / n as f64).sqrt().to_degrees())
+        let spec = RunSpec {
+            kind: RunKind::Terrain,
+            terrain: Some((TerrainCase::Rough, feedback)),
+            ..RunSpec::BASE
+        };
+        let run = execute(&config, &spec).expect("the run completes");
+        [run.metrics.roll_rms_deg, run.metrics.pitch_rms_deg]
     };
     let open = rms_deg(false, 2.0);
     let ratios = |r: [f64; 2]| [r[0] / open[0], r[1] / open[1]];

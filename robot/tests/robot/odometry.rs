@@ -513,8 +513,7 @@ fn the_distance_counts_chords_so_the_sway_within_a_stride_does_not_add_to_it() {
             0.01 * (2.0 * TAU * t + 1.0).sin(),
         ]
     };
-    let (mut swaying, mut straight) = (PathLength::default(), PathLength::default());
-    swaying.chord_start_m = at(0.0);
+    let (mut swaying, mut straight) = (PathLength::starting_at(at(0.0)), PathLength::default());
     let (mut sway_m, mut straight_m, mut ticks_m) = (0.0, 0.0, 0.0);
     for tick in 1..=1000 {
         let t = tick as f64 * DT_S;

@@ -5,7 +5,7 @@
 use stoch_protocol::angle::wrap_to_pi;
 use stoch_protocol::{Gait, Setpoints};
 use stoch_robot::config::RobotConfig;
-use stoch_robot::core::odometry::PathLength;
+use stoch_robot::sim_report::odometry_run::truth_distance_m;
 use stoch_robot::sim_report::{SimRun, TickSample};
 
 /// The estimate's error over a stretch of walking, in the truth's frame at its start.
@@ -40,13 +40,7 @@ impl Drift {
         };
         let truth_yaw_rad = unwrap(|s| s.truth.yaw_rad);
         let odo_yaw_rad = unwrap(|s| s.record.odometry.yaw_rad);
-        // In chords, as the odometry counts its own: the trunk's sway is not distance.
-        let xy = |s: &TickSample| [s.truth.position_m[0], s.truth.position_m[1]];
-        let mut path = PathLength {
-            chord_start_m: xy(&first),
-            ..PathLength::default()
-        };
-        let distance_m = samples.iter().fold(0.0, |_, s| path.advance(xy(s)));
+        let distance_m = truth_distance_m(samples);
         // Both displacements in the truth's frame at the start of the stretch.
         let truth = [
             last.truth.position_m[0] - first.truth.position_m[0],

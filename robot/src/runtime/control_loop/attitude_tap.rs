@@ -10,7 +10,8 @@ use stoch_protocol::status::RobotMode;
 impl ControlLoop {
     /// Sets Δ from this tick's IMU reading, before the controller steps. Disabled, or with an
     /// invalid reading, Δ is zero and the feet return to their path with the filter's lag.
-    pub(super) fn update_attitude(&mut self, dt_s: f64) {
+    /// `stance` is the tick's [`Self::stance`], which the odometry reads too.
+    pub(super) fn update_attitude(&mut self, dt_s: f64, stance: [bool; LEG_COUNT]) {
         let imu = &self.readings.imu;
         let sample = AttitudeSample {
             roll_rad: imu.roll_rad,
@@ -21,7 +22,7 @@ impl ControlLoop {
         };
         let offsets = self.controller.foot_feedback_offsets();
         let memory = self.controller.attitude_memory();
-        let stance = self.attitude_stance();
+        let stance = self.attitude_stance(stance);
         let step = self
             .attitude
             .step(&sample, &stance, &offsets, &memory, dt_s);
@@ -31,12 +32,13 @@ impl ControlLoop {
     }
 
     /// The legs the law treats as in stance (the swing scale acts on the others): walking, the
-    /// stance windows at the phases the controller last commanded, so the pair that this tick's
-    /// step sets down still lands with its swing correction and takes the stance one a tick
-    /// later; in every other mode, limp included, all four, so the law is the same on every leg.
-    fn attitude_stance(&self) -> [bool; LEG_COUNT] {
+    /// loop's `stance`, the stance windows at the phases the controller last commanded, so the
+    /// pair that this tick's step sets down still lands with its swing correction and takes the
+    /// stance one a tick later; in every other mode, limp included (where `stance` has none),
+    /// all four, so the law is the same on every leg.
+    fn attitude_stance(&self, stance: [bool; LEG_COUNT]) -> [bool; LEG_COUNT] {
         if self.modes.mode() == RobotMode::Walk {
-            self.stance()
+            stance
         } else {
             [true; LEG_COUNT]
         }

@@ -19,9 +19,9 @@ impl ControlLoop {
         self
     }
 
-    /// One odometry step on this tick's readings. The stance comes from the last tick's
-    /// command, the one the joints were following when the sensors were read.
-    pub(super) fn update_odometry(&mut self, dt_s: f64) {
+    /// One odometry step on this tick's readings. The stance ([`Self::stance`]) comes from the
+    /// last tick's command, the one the joints were following when the sensors were read.
+    pub(super) fn update_odometry(&mut self, dt_s: f64, stance: [bool; LEG_COUNT]) {
         let readings = &self.readings;
         let joints = std::array::from_fn(|leg| {
             let (hip, knee) = (readings.joints[2 * leg], readings.joints[2 * leg + 1]);
@@ -33,7 +33,6 @@ impl ControlLoop {
             roll_rad: imu.roll_rad,
             pitch_rad: imu.pitch_rad,
         });
-        let stance = self.stance();
         let slip_scale = self.slip_scale();
         self.odometry.step(&OdometryInput {
             joints,
